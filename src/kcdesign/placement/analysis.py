@@ -167,11 +167,6 @@ def _sample_errors(samples: int, sigma_xy_m: float, sigma_theta_rad: float, seed
     return _Errors(e[0] * sigma_xy_m, e[1] * sigma_xy_m, e[2] * sigma_theta_rad)
 
 
-def _clearances(lay: _Layout, errors: _Errors, offset_m, offset_rad):
-    t = release_translation(offset_m, lay.n[lay.nest], errors.xy)
-    return signed_clearances(lay.p, lay.n, t, offset_rad + errors.eth)
-
-
 # The per-placement arrays below are (k, N): a row per contact, contiguous over the placements
 # (numpy's inner loops and the quantiles run along the rows). Each value is computed with the
 # operations of kcdesign.placement.clearance in the same order, so it is bit for bit the same.
@@ -183,15 +178,26 @@ def _rotated(v: np.ndarray, c: np.ndarray, s: np.ndarray) -> tuple[np.ndarray, n
     return c * vx - s * vy, s * vx + c * vy
 
 
-def _strokes(lay: _Layout, errors: _Errors, offset_m, offset_rad, *, rotation=None):
+def _rotated_points(lay: _Layout, rotation, rotated_points=None):
+    """The contact points rotated per placement, x and y (k, N): ``rotated_points`` when given
+    (the caller rotated them once for several uses), else computed."""
+    if rotated_points is not None:
+        return rotated_points
+    return _rotated(lay.p, *rotation)
+
+
+def _strokes(
+    lay: _Layout, errors: _Errors, offset_m, offset_rad, *, rotation=None, rotated_points=None
+):
     """Per-placement strokes: side tangential (k, N), nesting travel (N,), bottom (3, N)|None.
 
-    p − R p − t is a part point's motion from release to nest.
+    p − R p − t is a part point's motion from release to nest. ``rotation`` (cos, sin) and
+    ``rotated_points`` (:func:`_rotated_points`) may be passed when already computed.
     """
     c, s = rotation if rotation is not None else errors.rotation(offset_rad)
     n, nest = lay.n, lay.nest
     tx, ty = errors.translation(offset_m, n[nest])
-    rx, ry = _rotated(lay.p, c, s)
+    rx, ry = _rotated_points(lay, (c, s), rotated_points)
     dx, dy = lay.p[:, :1] - rx - tx, lay.p[:, 1:2] - ry - ty
     side = np.abs(dx * -n[:, 1:2] + dy * n[:, :1])  # along the tangent ẑ × n
     travel = -(dx[nest] * n[nest, 0] + dy[nest] * n[nest, 1])
@@ -206,10 +212,19 @@ def _strokes(lay: _Layout, errors: _Errors, offset_m, offset_rad, *, rotation=No
     return side, travel, bot
 
 
-def _quantile(x: np.ndarray, q: float, *, method: str = "higher", axis: int = -1):
-    """Quantile over the placements (the last axis of the (k, N) arrays; ``axis=0`` of an (N,
-    k) one); "higher"/"lower" pick a sample on the conservative side (no interpolation)."""
-    return np.quantile(x, q, axis=axis, method=method)
+def _quantile(x: np.ndarray, q: float, *, method: str = "higher"):
+    """Quantile over the placements (the last axis of the (k, N) arrays); "higher"/"lower" pick
+    a sample on the conservative side (no interpolation).
+
+    The value of ``np.quantile(x, q, axis=-1, method=method)`` (its order statistic
+    ⌈(N − 1) q⌉ or ⌊(N − 1) q⌋; the placements hold no NaN), found by one partition along the
+    rows instead of np.quantile's partition of the transposed array at two ranks (the rank and
+    the last, for NaNs).
+    """
+    count = x.shape[-1]
+    rank = (count - 1) * q
+    kth = math.ceil(rank) if method == "higher" else math.floor(rank)
+    return np.partition(x, kth, axis=-1)[..., kth]
 
 
 def _largest_stroke(side: np.ndarray, bot: np.ndarray | None, q: float) -> float:
@@ -218,27 +233,36 @@ def _largest_stroke(side: np.ndarray, bot: np.ndarray | None, q: float) -> float
     return s if bot is None else max(s, float(np.max(_quantile(bot, q))))
 
 
-def _opening_intervals(lay: _Layout, errors: _Errors, rotation):
+def _opening_intervals(lay: _Layout, errors: _Errors, rotation, rotated_points=None):
     """Each placement's interval (lo, hi) of δ_m on which no rigid contact is touched.
 
     d_k = a_k − δ b_k is linear in δ: a_k the clearance with δ = 0 and b_k = (R n_k) · n_j.
-    Returns the sorted ends of the placements whose interval is not empty.
+    Returns the ends (lo, hi) of the placements whose interval is not empty, in sample order.
     """
     c, s = rotation
     rigid = lay.rigid
     p, n, nj = lay.p[rigid], lay.n[rigid], lay.n[lay.nest]
     rnx, rny = _rotated(n, c, s)
-    rpx, rpy = _rotated(p, c, s)
-    a = rnx * (p[:, :1] - rpx - errors.ex) + rny * (p[:, 1:2] - rpy - errors.ey)
-    b = rnx * nj[0] + rny * nj[1]
+    rpx, rpy = (r[rigid] for r in _rotated_points(lay, rotation, rotated_points))
+    # a = rnx (p_x − rpx − e_x) + rny (p_y − rpy − e_y), b = rnx n_jx + rny n_jy: the same
+    # operations in place (the products commute exactly), without a temporary per step
+    a = np.subtract(p[:, :1], rpx, out=rpx)
+    a -= errors.ex
+    a *= rnx
+    ay = np.subtract(p[:, 1:2], rpy, out=rpy)
+    ay -= errors.ey
+    ay *= rny
+    a += ay
+    b = np.multiply(rnx, nj[0], out=rnx)
+    b += np.multiply(rny, nj[1], out=rny)
     tiny = 1e-12
     with np.errstate(divide="ignore", invalid="ignore"):
         ratio = a / b
-    lo = np.max(np.where(b < -tiny, ratio, -np.inf), axis=0)
-    hi = np.min(np.where(b > tiny, ratio, np.inf), axis=0)
+    lo = np.max(ratio, axis=0, where=b < -tiny, initial=-np.inf)
+    hi = np.min(ratio, axis=0, where=b > tiny, initial=np.inf)
     blocked = np.any((np.abs(b) <= tiny) & (a <= 0.0), axis=0)
     ok = (lo < hi) & ~blocked
-    return np.sort(lo[ok]), np.sort(hi[ok])
+    return lo[ok], hi[ok]
 
 
 def _min_offset(
@@ -249,6 +273,7 @@ def _min_offset(
     *,
     margin: bool = False,
     rotation=None,
+    rotated_points=None,
 ) -> float | None:
     """Smallest δ_m ≥ 0 at which ``need`` placements touch no rigid contact, m (or None).
 
@@ -257,28 +282,76 @@ def _min_offset(
     (lo, hi) of δ (:func:`_opening_intervals`); the count of successes only rises at a ``lo``,
     so the answer is the smallest such event reaching ``need``.
     """
+    return _smallest_offsets(
+        lay,
+        errors,
+        offset_rad,
+        need,
+        rotation=rotation,
+        rotated_points=rotated_points,
+        margin=margin,
+    )[1 if margin else 0]
+
+
+def _smallest_offsets(
+    lay: _Layout,
+    errors: _Errors,
+    offset_rad: float,
+    need: int,
+    *,
+    rotation=None,
+    rotated_points=None,
+    margin: bool = True,
+) -> tuple[float | None, float | None]:
+    """(infimum, adoptable offset) of :func:`_min_offset` from one set of opening intervals
+    (the adoptable one None unless ``margin``)."""
     rotation = rotation if rotation is not None else errors.rotation(offset_rad)
-    lo_s, hi_s = _opening_intervals(lay, errors, rotation)
-    if lo_s.size < need:
-        return None
+    lo, hi = _opening_intervals(lay, errors, rotation, rotated_points)
+    if lo.size < need:
+        return None, None
     # Offsets beyond a tenth of the part's radius are no placement margin, and the tangent-plane
     # clearance would be trusted far outside its range (a nearly parallel face "cleared" by a
     # shift of centimetres): treat them as unreachable.
     max_offset = MAX_OFFSET_FRACTION * float(np.max(np.linalg.norm(lay.p, axis=1)))
-    cand = np.concatenate([[0.0], lo_s[(lo_s > 0.0) & (lo_s <= max_offset)]])
-    count = np.searchsorted(lo_s, cand, side="right") - np.searchsorted(hi_s, cand, side="right")
-    hit = np.nonzero(count >= need)[0]
-    if hit.size == 0:
-        return None
+    delta = _first_offset_reaching(lo, hi, need, max_offset)
+    if delta is None:
+        return None, None
     # At the event itself the placement that opens there has clearance exactly 0, which the
     # Monte-Carlo counts as a touch (it needs d > 0): an adopted offset steps halfway to the
     # next event, where the count is the same and every clearance has a margin.
-    delta = float(cand[hit[0]])
     if not margin:
-        return delta
-    later = np.concatenate([lo_s[lo_s > delta], hi_s[hi_s > delta]])
+        return delta, None
+    later = np.concatenate([lo[lo > delta], hi[hi > delta]])
     step = float(later.min()) if later.size else max(2.0 * delta, 1e-9)
-    return min(0.5 * (delta + step), max(max_offset, delta))
+    return delta, min(0.5 * (delta + step), max(max_offset, delta))
+
+
+def _first_offset_reaching(lo: np.ndarray, hi: np.ndarray, need: int, max_offset: float):
+    """The smallest candidate δ (0, or an opening ``lo`` in (0, max_offset]) at which at least
+    ``need`` of the intervals (lo, hi] hold it: #(lo ≤ δ) − #(hi ≤ δ) ≥ need; None if none.
+
+    No δ below the need-th smallest ``lo`` can reach the count, so only the candidates from it
+    up are sorted and counted (about 1 − target of them), and only the ``hi`` up to the largest
+    candidate: the same δ as counting over the fully sorted ends, at a partition's cost.
+    """
+    floor = np.partition(lo, need - 1)[need - 1]
+    upper = lo[lo >= floor]
+    upper.sort()
+    below = lo.size - upper.size  # every one of them ≤ any candidate
+    cand = upper[(upper > 0.0) & (upper <= max_offset)]
+    if floor <= 0.0:
+        cand = np.concatenate([[0.0], cand])
+    if cand.size == 0:
+        return None
+    closing = hi[hi <= cand[-1]]
+    closing.sort()
+    count = (
+        below
+        + np.searchsorted(upper, cand, side="right")
+        - np.searchsorted(closing, cand, side="right")
+    )
+    hit = np.nonzero(count >= need)[0]
+    return None if hit.size == 0 else float(cand[hit[0]])
 
 
 @dataclass(frozen=True)
@@ -487,10 +560,11 @@ def _search(lay: _Layout, errors: _Errors, need: int, q: float, theta_lim: float
 
     def stroke_at(theta):
         rotation = errors.rotation(theta)
-        delta = _min_offset(lay, errors, theta, need, rotation=rotation)
+        rp = _rotated(lay.p, *rotation)  # once, for the intervals and the strokes
+        delta = _min_offset(lay, errors, theta, need, rotation=rotation, rotated_points=rp)
         if delta is None:
             return math.inf, None
-        side, _, bot = _strokes(lay, errors, delta, theta, rotation=rotation)
+        side, _, bot = _strokes(lay, errors, delta, theta, rotation=rotation, rotated_points=rp)
         return _largest_stroke(side, bot, q), delta
 
     best = (math.inf, None, None)
@@ -509,12 +583,27 @@ def _search(lay: _Layout, errors: _Errors, need: int, q: float, theta_lim: float
     return best[2]
 
 
-#: Answers of :func:`_search` by layout, sample and grid: a design run analyses one layout again
-#: with the offsets it adopted, and when the grid is the same so is the answer (a pure function
-#: of the key), so the second search is not run. A handful of entries, a few floats each.
-_SEARCH_MEMO: OrderedDict[tuple, float | None] = OrderedDict()
+#: Answers of the offset search by layout, sample and grid: a design run analyses one layout
+#: again with the offsets it adopted, and when the grid is the same so is the answer (a pure
+#: function of the key), so the second search is not run. Each entry holds the search's θ_m and
+#: what the full sample gave for it (:class:`_Best`): a handful of entries, a few floats each.
+_SEARCH_MEMO: OrderedDict[tuple, _Best] = OrderedDict()
 _SEARCH_MEMO_SIZE = 16
 _SEARCH_MEMO_LOCK = threading.Lock()
+
+
+@dataclass(frozen=True)
+class _Best:
+    """The smallest-stroke offsets on the full sample (Nones: none found).
+
+    ``min_offset_m`` is the infimum δ_m at ``offset_rad`` (the adoptable ``offset_m`` steps off
+    it): a run that adopts these offsets asks for exactly that value again.
+    """
+
+    offset_m: float | None = None
+    offset_rad: float | None = None
+    stroke_m: float | None = None
+    min_offset_m: float | None = None
 
 
 def _widening_search(lay: _Layout, errors: _Errors, need: int, q: float, theta_lim: float):
@@ -528,41 +617,62 @@ def _widening_search(lay: _Layout, errors: _Errors, need: int, q: float, theta_l
     return theta
 
 
-def _searched_rotation(lay: _Layout, errors: _Errors, opts: PlacementOptions) -> float | None:
-    """θ_m of the smallest stroke, searched on the first SEARCH_SAMPLES placements (memoised)."""
-    sub = errors.head(SEARCH_SAMPLES)
-    need = math.ceil(opts.target_probability * len(sub.ex))
-    theta_lim = _search_limit(lay, opts)
+def _search_key(lay: _Layout, opts: PlacementOptions) -> tuple:
+    """What the search's answer depends on: the layout, the sample, the target and the grid."""
+    need = math.ceil(opts.target_probability * min(SEARCH_SAMPLES, opts.samples))
     sample = (opts.samples, opts.sigma_xy_m, opts.sigma_theta_rad, opts.seed)
-    key = (lay.key(), sample, need, opts.target_probability, theta_lim)
+    return (lay.key(), sample, need, opts.target_probability, _search_limit(lay, opts))
+
+
+def _best_offsets(lay: _Layout, errors: _Errors, opts: PlacementOptions, need: int) -> _Best:
+    """The smallest-stroke offsets on the full sample (memoised by :func:`_search_key`).
+
+    θ_m is searched on the first SEARCH_SAMPLES placements; its δ_m and stroke are exact for
+    the full sample.
+    """
+    if not opts.search:
+        return _Best()
+    key = _search_key(lay, opts)
     with _SEARCH_MEMO_LOCK:  # a study may run variants in threads
         if key in _SEARCH_MEMO:
             return _SEARCH_MEMO[key]
-    theta = _widening_search(lay, sub, need, opts.target_probability, theta_lim)
+    best = _search_best(lay, errors, opts, need, key[2])
     with _SEARCH_MEMO_LOCK:
-        _SEARCH_MEMO[key] = theta
+        _SEARCH_MEMO[key] = best
         while len(_SEARCH_MEMO) > _SEARCH_MEMO_SIZE:
             _SEARCH_MEMO.popitem(last=False)
-    return theta
+    return best
 
 
-def _best_offsets(lay: _Layout, errors: _Errors, opts: PlacementOptions, need: int):
-    """(δ_m, θ_m, stroke) of the smallest-stroke offsets on the full sample, or three Nones."""
-    theta = _searched_rotation(lay, errors, opts) if opts.search else None
+def _search_best(
+    lay: _Layout, errors: _Errors, opts: PlacementOptions, need: int, sub_need: int
+) -> _Best:
+    """:func:`_best_offsets` without the memo."""
+    sub = errors.head(SEARCH_SAMPLES)
+    q = opts.target_probability
+    theta = _widening_search(lay, sub, sub_need, q, _search_limit(lay, opts))
     if theta is None:
-        return None, None, None
-    delta = _min_offset(lay, errors, theta, need, margin=True)
+        return _Best()
+    rotation = errors.rotation(theta)
+    rp = _rotated(lay.p, *rotation)
+    infimum, delta = _smallest_offsets(
+        lay, errors, theta, need, rotation=rotation, rotated_points=rp
+    )
     if delta is None:
         # θ_m of the subsample's smallest stroke can sit on the edge of what releases (a narrow
         # release cone): search again on the full sample, which the adopted offsets must pass
-        theta = _widening_search(
-            lay, errors, need, opts.target_probability, _search_limit(lay, opts)
+        theta = _widening_search(lay, errors, need, q, _search_limit(lay, opts))
+        if theta is None:
+            return _Best()
+        rotation = errors.rotation(theta)
+        rp = _rotated(lay.p, *rotation)
+        infimum, delta = _smallest_offsets(
+            lay, errors, theta, need, rotation=rotation, rotated_points=rp
         )
-        delta = None if theta is None else _min_offset(lay, errors, theta, need, margin=True)
     if delta is None:
-        return None, None, None
-    side, _, bot = _strokes(lay, errors, delta, theta)
-    return delta, theta, _largest_stroke(side, bot, opts.target_probability)
+        return _Best()
+    side, _, bot = _strokes(lay, errors, delta, theta, rotation=rotation, rotated_points=rp)
+    return _Best(delta, theta, _largest_stroke(side, bot, q), infimum)
 
 
 def _linear_probability(lay: _Layout, opts: PlacementOptions, nominal: np.ndarray) -> float:
@@ -580,18 +690,26 @@ def _linear_probability(lay: _Layout, opts: PlacementOptions, nominal: np.ndarra
     )
 
 
-def _release_statistics(lay: _Layout, errors: _Errors, opts: PlacementOptions) -> dict[str, Any]:
-    """The PlacementResult fields of the spec's offsets: clearances, probabilities, strokes."""
+def _release_statistics(
+    lay: _Layout, errors: _Errors, opts: PlacementOptions, rotation, rotated_points
+) -> dict[str, Any]:
+    """The PlacementResult fields of the spec's offsets: clearances, probabilities, strokes.
+
+    ``rotation`` and ``rotated_points``: the placements' rotation at θ_m and the contact points
+    rotated by it (:func:`_rotated_points`), shared with the smallest offset at θ_m.
+    """
     target, samples, dm, tm = opts.target_probability, opts.samples, opts.offset_m, opts.offset_rad
-    d = _clearances(lay, errors, dm, tm)  # (N, 4)
-    prob = float(np.all(d[:, lay.rigid] > 0.0, axis=1).mean())
-    collision = (d <= 0.0).mean(axis=0).astype(float)
+    d = _sample_clearances(lay, errors, dm, rotation, rotated_points)  # (4, N)
+    prob = float(np.all(d[lay.rigid] > 0.0, axis=0).mean())
+    collision = (d <= 0.0).mean(axis=1).astype(float)
     collision[lay.nest] = np.nan
     nominal = signed_clearances(lay.p, lay.n, release_translation(dm, lay.n[lay.nest]), tm)
-    side, travel, bot = _strokes(lay, errors, dm, tm)
+    side, travel, bot = _strokes(
+        lay, errors, dm, tm, rotation=rotation, rotated_points=rotated_points
+    )
     return {
         "nominal_clearance_m": nominal,
-        "clearance_quantile_m": _quantile(d, 1.0 - target, method="lower", axis=0),
+        "clearance_quantile_m": _quantile(d, 1.0 - target, method="lower"),
         "collision_probability": collision,
         "success_probability": prob,
         "success_probability_stderr": math.sqrt(max(prob * (1.0 - prob), 0.0) / samples),
@@ -599,8 +717,19 @@ def _release_statistics(lay: _Layout, errors: _Errors, opts: PlacementOptions) -
         "side_stroke_m": _quantile(side, target),
         "nesting_travel_m": float(_quantile(travel, target)),
         "bottom_stroke_m": None if bot is None else _quantile(bot, target),
-        "clearance_samples_m": d[: min(samples, 20_000)].copy(),
+        "clearance_samples_m": d[:, : min(samples, 20_000)].T.copy(),
     }
+
+
+def _sample_clearances(lay: _Layout, errors: _Errors, offset_m: float, rotation, rotated_points):
+    """Signed clearance of each contact per placement, (k, N), m: ``signed_clearances`` of
+    :mod:`kcdesign.placement.clearance` (d_k = (R n_k) · (p_k − R p_k − t)) with its operations
+    in its order, on the rotation and rotated points the caller already has."""
+    c, s = rotation
+    rnx, rny = _rotated(lay.n, c, s)
+    rpx, rpy = _rotated_points(lay, rotation, rotated_points)
+    tx, ty = errors.translation(offset_m, lay.n[lay.nest])
+    return rnx * (lay.p[:, :1] - rpx - tx) + rny * (lay.p[:, 1:2] - rpy - ty)
 
 
 def analyse_placement(
@@ -654,8 +783,16 @@ def analyse_placement(
     opts = dataclasses.replace(options or PlacementOptions(), **settings).checked()
     errors = _sample_errors(opts.samples, opts.sigma_xy_m, opts.sigma_theta_rad, opts.seed)
     need = math.ceil(opts.target_probability * opts.samples)
-    stats = _release_statistics(lay, errors, opts)
+    rotation = errors.rotation(opts.offset_rad)
+    rp = _rotated(lay.p, *rotation)  # once: the clearances, strokes and smallest offset at θ_m
+    stats = _release_statistics(lay, errors, opts, rotation, rp)
     best = _best_offsets(lay, errors, opts, need)
+    if best.offset_rad is not None and best.offset_rad == opts.offset_rad:
+        min_offset = best.min_offset_m  # a run that adopted the best offsets: already known
+    else:
+        min_offset = _min_offset(
+            lay, errors, opts.offset_rad, need, rotation=rotation, rotated_points=rp
+        )
     return PlacementResult(
         side_points_m=np.asarray(side_points_m, dtype=float),
         side_normals=np.asarray(side_normals, dtype=float),
@@ -668,9 +805,9 @@ def analyse_placement(
         target_probability=opts.target_probability,
         samples=opts.samples,
         seed=opts.seed,
-        min_offset_m=_min_offset(lay, errors, opts.offset_rad, need),
-        best_offset_m=best[0],
-        best_offset_rad=best[1],
-        best_stroke_m=best[2],
+        min_offset_m=min_offset,
+        best_offset_m=best.offset_m,
+        best_offset_rad=best.offset_rad,
+        best_stroke_m=best.stroke_m,
         **stats,
     )
