@@ -399,6 +399,64 @@ def partial_slip_stress(x, y, z, nu: float, friction: float, stick_ratio: float)
     return total + friction * traction
 
 
+def _normal_stress_at(x: float, y: float, z: float, nu: float) -> np.ndarray:
+    """:func:`normal_stress` at one point, (1, 3, 3): its operations in its order on floats
+    (``x**2`` there is ``x * x``; ``np.arctan2`` the same ufunc), without ~60 array calls."""
+    x2, y2, z2 = x * x, y * y, z * z
+    r2 = x2 + y2
+    if r2 < 1e-8:  # the axis limit (Johnson eq. 3.72)
+        s_r = (1.0 + nu) * (z * float(np.arctan2(1.0, z)) - 1.0) + 1.0 / (2.0 * (1.0 + z2))
+        return _tensor(s_r, s_r, -1.0 / (1.0 + z2), 0.0, 0.0, 0.0)[None]
+    a_ = r2 + z2 - 1.0
+    s = math.sqrt(a_ * a_ + 4.0 * z2)
+    m = math.sqrt(max((s + a_) / 2.0, 0.0))
+    n = math.sqrt(max((s - a_) / 2.0, 0.0))
+    phi = float(np.arctan2(1.0, m))
+    g = m * m - n * n + z * m - n
+    h = 2.0 * m * n + m + z * n
+    ss = 1.0 if s == 0.0 else s
+    common = (1.0 - nu) * n * z2 - (1.0 - 2.0 * nu) / 3.0 * (n * s + 2.0 * a_ * n + 1.0)
+    common = common - nu * m * z
+    sxx = (1.0 + nu) * z * phi + (
+        (y2 - x2) / r2 * common - n * (x2 + 2.0 * nu * y2) - m * x2 * z / ss
+    ) / r2
+    syy = (1.0 + nu) * z * phi + (
+        (x2 - y2) / r2 * common - n * (y2 + 2.0 * nu * x2) - m * y2 * z / ss
+    ) / r2
+    szz = -n + z * m / ss
+    r4 = r2 * r2
+    sxy = x * y * (1.0 - 2.0 * nu) / r4 * (
+        -n * r2 + 2.0 / 3.0 * n * (s + 2.0 * a_) - z * (z * n + m) + 2.0 / 3.0
+    ) + x * y * z / r4 * (-m * r2 / ss - z * n + m)
+    gh = g * g + h * h
+    ghs = 1.0 if gh == 0.0 else gh
+    sxz = -z * (x * n / ss - x * z * h / ghs)
+    syz = -z * (y * n / ss - y * z * h / ghs)
+    return _tensor(sxx, syy, szz, sxy, sxz, syz)[None]
+
+
+def _stress_at(x: float, z: float, nu: float, friction: float, stick_ratio: float) -> np.ndarray:
+    """:func:`partial_slip_stress` at one point (x, 0, z) of the plane of Q, (1, 3, 3): the
+    same numbers, with both traction fields in one call of the compiled kernel (each field
+    point's quadrature is its own, so two points in one call are the two calls' values)."""
+    kernel = _compiled_kernel()
+    if kernel is None:
+        return partial_slip_stress(x, 0.0, z, nu, friction, stick_ratio)
+    total = _normal_stress_at(x, 0.0, z, nu)
+    if not friction or stick_ratio >= 1.0:
+        return total
+    s, ws = _rule(16)
+    v, wv = _rule(64)
+    k = stick_ratio
+    if k > 0.0:
+        xs, zs = np.array([x, x / k]), np.array([z, z / k])
+    else:
+        xs, zs = np.array([x]), np.array([z])
+    t = kernel(xs, np.zeros(xs.size), zs, float(nu), s, ws, v, wv)
+    traction = t[:1] if k <= 0.0 else t[:1] - k * t[1:]
+    return total + friction * traction
+
+
 def _largest_principal(stress: np.ndarray) -> np.ndarray:
     return np.linalg.eigvalsh(stress)[..., -1]
 
@@ -517,7 +575,7 @@ def _refine_on_line(values: np.ndarray, measure, nu: float, mu: float, k: float)
     """The line's peak of ``measure``, refined between its grid neighbours: (peak, x/a)."""
 
     def f(x: float) -> float:
-        return -float(measure(partial_slip_stress(x, 0.0, TENSION_DEPTH, nu, mu, k))[0])
+        return -float(measure(_stress_at(x, TENSION_DEPTH, nu, mu, k))[0])
 
     i = int(np.argmax(values))
     lo, hi = _LINE_X[max(i - 1, 0)], _LINE_X[min(i + 1, _LINE_X.size - 1)]
@@ -551,7 +609,7 @@ def _tractive_von_mises(nu: float, mu: float, load_ratio: float) -> tuple[float,
 
     def objective(v: np.ndarray) -> float:
         zz = min(max(float(v[1]), SURFACE_DEPTH), 2.0)
-        one = partial_slip_stress(float(v[0]), 0.0, zz, nu, mu, k)
+        one = _stress_at(float(v[0]), zz, nu, mu, k)
         return -float(von_mises(one)[0])
 
     best = int(np.argmax(vm_grid))
