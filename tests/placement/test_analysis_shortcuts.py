@@ -92,3 +92,18 @@ def test_an_adopted_offset_is_served_from_the_memo_as_computed():
         math.ceil(0.997 * 5000),
     )
     assert off.min_offset_m == expected
+
+
+def test_blocks_of_the_sample_give_the_whole_samples_numbers(monkeypatch):
+    """The full-sample passes run block by block; the blocks' numbers are the one pass's."""
+    pts, nrm, j = thesis_appendix_g_layout()
+    kw = {"samples": 5000, "bottom_points_m": BOTTOM, "offset_m": 60e-6}
+    analysis._SEARCH_MEMO.clear()
+    whole = analyse_placement(pts, nrm, j, **kw)  # 5000 < BLOCK_SAMPLES: one block
+    analysis._SEARCH_MEMO.clear()
+    monkeypatch.setattr(analysis, "BLOCK_SAMPLES", 1300)  # four blocks, the last one short
+    blocks = analyse_placement(pts, nrm, j, **kw)
+    analysis._SEARCH_MEMO.clear()
+    assert repr(blocks.to_dict()) == repr(whole.to_dict())
+    assert np.array_equal(blocks.clearance_samples_m, whole.clearance_samples_m)
+    assert whole.min_offset_m is not None and whole.best_offset_m is not None

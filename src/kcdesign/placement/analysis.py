@@ -58,6 +58,10 @@ REFINE_ANGLES = 21
 #: The search runs on the first this-many placements (common random numbers); the chosen θ_m is
 #: then evaluated on the full sample (its δ_m and stroke are exact for the full sample).
 SEARCH_SAMPLES = 25_000
+#: The full-sample passes run over blocks of this many placements: each value is a placement's
+#: own, so a block's numbers are the whole sample's, and the (k, block) temporaries are the
+#: search's size instead of ten (k, N) arrays at once.
+BLOCK_SAMPLES = SEARCH_SAMPLES
 
 
 @dataclass(frozen=True)
@@ -151,6 +155,17 @@ class _Errors:
         """The first ``count`` placements (the search's common random numbers)."""
         return _Errors(self.ex[:count], self.ey[:count], self.eth[:count])
 
+    def blocks(self):
+        """(start, stop, errors) of consecutive blocks of BLOCK_SAMPLES placements."""
+        count = self.ex.size
+        for start in range(0, count, BLOCK_SAMPLES):
+            stop = min(start + BLOCK_SAMPLES, count)
+            yield (
+                start,
+                stop,
+                _Errors(self.ex[start:stop], self.ey[start:stop], self.eth[start:stop]),
+            )
+
     def rotation(self, offset_rad: float) -> tuple[np.ndarray, np.ndarray]:
         """cos and sin of θ_m + e_θ per placement, (N,) each."""
         th = offset_rad + self.eth
@@ -173,9 +188,14 @@ def _sample_errors(samples: int, sigma_xy_m: float, sigma_theta_rad: float, seed
 
 
 def _rotated(v: np.ndarray, c: np.ndarray, s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """x and y of (k, 2) vectors rotated per placement, each (k, N) (``clearance._rotate``)."""
+    """x and y of (k, 2) vectors rotated per placement, each (k, N) (``clearance._rotate``:
+    c vx − s vy and s vx + c vy, in place after the first product)."""
     vx, vy = v[:, :1], v[:, 1:2]
-    return c * vx - s * vy, s * vx + c * vy
+    rx = c * vx
+    rx -= s * vy
+    ry = s * vx
+    ry += c * vy
+    return rx, ry
 
 
 def _rotated_points(lay: _Layout, rotation, rotated_points=None):
@@ -198,17 +218,32 @@ def _strokes(
     n, nest = lay.n, lay.nest
     tx, ty = errors.translation(offset_m, n[nest])
     rx, ry = _rotated_points(lay, (c, s), rotated_points)
-    dx, dy = lay.p[:, :1] - rx - tx, lay.p[:, 1:2] - ry - ty
-    side = np.abs(dx * -n[:, 1:2] + dy * n[:, :1])  # along the tangent ẑ × n
+    # In place, the operations of dx = p_x − rx − t_x, side = |dx (−n_y) + dy n_x| and
+    # bot = √(bx² + by²) in their order (one (k, N) temporary at a time, not one per step).
+    dx = np.subtract(lay.p[:, :1], rx)
+    dx -= tx
+    dy = np.subtract(lay.p[:, 1:2], ry)
+    dy -= ty
     travel = -(dx[nest] * n[nest, 0] + dy[nest] * n[nest, 1])
+    side = np.multiply(dx, -n[:, 1:2], out=dx)
+    side += np.multiply(dy, n[:, :1], out=dy)
+    np.abs(side, out=side)  # along the tangent ẑ × n
+    del dy
     bot = None
     if lay.bottom is not None:
         sx, sy = lay.bottom[:, :1], lay.bottom[:, 1:2]
         qx, qy = sx - tx, sy - ty  # s − t
-        # Rᵀ(s − t): rotate by −θ
-        bx = c * qx + s * qy - sx
-        by = -s * qx + c * qy - sy
-        bot = np.sqrt(bx * bx + by * by)
+        # Rᵀ(s − t): rotate by −θ; by = −s qx + c qy − sy, as c qy − s qx (the same sum)
+        bx = c * qx
+        bx += s * qy
+        bx -= sx
+        by = c * qy
+        by -= np.multiply(s, qx, out=qx)
+        by -= sy
+        bx *= bx
+        by *= by
+        bx += by
+        bot = np.sqrt(bx, out=bx)
     return side, travel, bot
 
 
@@ -302,11 +337,17 @@ def _smallest_offsets(
     rotation=None,
     rotated_points=None,
     margin: bool = True,
+    intervals=None,
 ) -> tuple[float | None, float | None]:
     """(infimum, adoptable offset) of :func:`_min_offset` from one set of opening intervals
-    (the adoptable one None unless ``margin``)."""
-    rotation = rotation if rotation is not None else errors.rotation(offset_rad)
-    lo, hi = _opening_intervals(lay, errors, rotation, rotated_points)
+    (the adoptable one None unless ``margin``): ``intervals`` (lo, hi) when the caller has
+    them, else computed (on ``rotation`` when given, else block by block)."""
+    if intervals is not None:
+        lo, hi = intervals
+    elif rotation is not None:
+        lo, hi = _opening_intervals(lay, errors, rotation, rotated_points)
+    else:
+        lo, hi = _blockwise_intervals(lay, errors, offset_rad)
     if lo.size < need:
         return None, None
     # Offsets beyond a tenth of the part's radius are no placement margin, and the tangent-plane
@@ -324,6 +365,27 @@ def _smallest_offsets(
     later = np.concatenate([lo[lo > delta], hi[hi > delta]])
     step = float(later.min()) if later.size else max(2.0 * delta, 1e-9)
     return delta, min(0.5 * (delta + step), max(max_offset, delta))
+
+
+def _blockwise_intervals(lay: _Layout, errors: _Errors, offset_rad: float):
+    """:func:`_opening_intervals` at θ_m over the whole sample, block by block."""
+    parts = [_opening_intervals(lay, e, e.rotation(offset_rad)) for _, _, e in errors.blocks()]
+    if len(parts) == 1:
+        return parts[0]
+    return np.concatenate([p[0] for p in parts]), np.concatenate([p[1] for p in parts])
+
+
+def _blockwise_strokes(lay: _Layout, errors: _Errors, offset_m: float, offset_rad: float):
+    """:func:`_strokes` over the whole sample, block by block (the same (k, N) arrays)."""
+    count, k = errors.ex.size, len(lay.p)
+    side, travel = np.empty((k, count)), np.empty(count)
+    bot = None if lay.bottom is None else np.empty((len(lay.bottom), count))
+    for start, stop, e in errors.blocks():
+        s_, t_, b_ = _strokes(lay, e, offset_m, offset_rad)
+        side[:, start:stop], travel[start:stop] = s_, t_
+        if bot is not None:
+            bot[:, start:stop] = b_
+    return side, travel, bot
 
 
 def _first_offset_reaching(lo: np.ndarray, hi: np.ndarray, need: int, max_offset: float):
@@ -632,16 +694,25 @@ def _best_offsets(lay: _Layout, errors: _Errors, opts: PlacementOptions, need: i
     """
     if not opts.search:
         return _Best()
+    known = _remembered_best(lay, opts)
+    if known is not None:
+        return known
     key = _search_key(lay, opts)
-    with _SEARCH_MEMO_LOCK:  # a study may run variants in threads
-        if key in _SEARCH_MEMO:
-            return _SEARCH_MEMO[key]
     best = _search_best(lay, errors, opts, need, key[2])
     with _SEARCH_MEMO_LOCK:
         _SEARCH_MEMO[key] = best
         while len(_SEARCH_MEMO) > _SEARCH_MEMO_SIZE:
             _SEARCH_MEMO.popitem(last=False)
     return best
+
+
+def _remembered_best(lay: _Layout, opts: PlacementOptions) -> _Best | None:
+    """The memo's :func:`_best_offsets` for this layout and these settings, or None."""
+    if not opts.search:
+        return None
+    key = _search_key(lay, opts)
+    with _SEARCH_MEMO_LOCK:  # a study may run variants in threads
+        return _SEARCH_MEMO.get(key)
 
 
 def _search_best(
@@ -653,25 +724,17 @@ def _search_best(
     theta = _widening_search(lay, sub, sub_need, q, _search_limit(lay, opts))
     if theta is None:
         return _Best()
-    rotation = errors.rotation(theta)
-    rp = _rotated(lay.p, *rotation)
-    infimum, delta = _smallest_offsets(
-        lay, errors, theta, need, rotation=rotation, rotated_points=rp
-    )
+    infimum, delta = _smallest_offsets(lay, errors, theta, need)
     if delta is None:
         # θ_m of the subsample's smallest stroke can sit on the edge of what releases (a narrow
         # release cone): search again on the full sample, which the adopted offsets must pass
         theta = _widening_search(lay, errors, need, q, _search_limit(lay, opts))
         if theta is None:
             return _Best()
-        rotation = errors.rotation(theta)
-        rp = _rotated(lay.p, *rotation)
-        infimum, delta = _smallest_offsets(
-            lay, errors, theta, need, rotation=rotation, rotated_points=rp
-        )
+        infimum, delta = _smallest_offsets(lay, errors, theta, need)
     if delta is None:
         return _Best()
-    side, _, bot = _strokes(lay, errors, delta, theta, rotation=rotation, rotated_points=rp)
+    side, _, bot = _blockwise_strokes(lay, errors, delta, theta)
     return _Best(delta, theta, _largest_stroke(side, bot, q), infimum)
 
 
@@ -691,23 +754,36 @@ def _linear_probability(lay: _Layout, opts: PlacementOptions, nominal: np.ndarra
 
 
 def _release_statistics(
-    lay: _Layout, errors: _Errors, opts: PlacementOptions, rotation, rotated_points
-) -> dict[str, Any]:
-    """The PlacementResult fields of the spec's offsets: clearances, probabilities, strokes.
+    lay: _Layout, errors: _Errors, opts: PlacementOptions, *, intervals: bool
+) -> tuple[dict[str, Any], tuple[np.ndarray, np.ndarray] | None]:
+    """The PlacementResult fields of the spec's offsets: clearances, probabilities, strokes;
+    and, with ``intervals``, the opening intervals at θ_m (for its smallest δ_m).
 
-    ``rotation`` and ``rotated_points``: the placements' rotation at θ_m and the contact points
-    rotated by it (:func:`_rotated_points`), shared with the smallest offset at θ_m.
+    One pass block by block (:data:`BLOCK_SAMPLES`): each block's rotation and rotated points
+    serve its clearances, strokes and intervals.
     """
     target, samples, dm, tm = opts.target_probability, opts.samples, opts.offset_m, opts.offset_rad
-    d = _sample_clearances(lay, errors, dm, rotation, rotated_points)  # (4, N)
+    k = len(lay.p)
+    d, side, travel = np.empty((k, samples)), np.empty((k, samples)), np.empty(samples)
+    bot = None if lay.bottom is None else np.empty((len(lay.bottom), samples))
+    lo, hi = [], []
+    for start, stop, e in errors.blocks():
+        rotation = e.rotation(tm)
+        rp = _rotated(lay.p, *rotation)
+        d[:, start:stop] = _sample_clearances(lay, e, dm, rotation, rp)
+        s_, t_, b_ = _strokes(lay, e, dm, tm, rotation=rotation, rotated_points=rp)
+        side[:, start:stop], travel[start:stop] = s_, t_
+        if bot is not None:
+            bot[:, start:stop] = b_
+        if intervals:
+            lo_b, hi_b = _opening_intervals(lay, e, rotation, rp)
+            lo.append(lo_b)
+            hi.append(hi_b)
     prob = float(np.all(d[lay.rigid] > 0.0, axis=0).mean())
     collision = (d <= 0.0).mean(axis=1).astype(float)
     collision[lay.nest] = np.nan
     nominal = signed_clearances(lay.p, lay.n, release_translation(dm, lay.n[lay.nest]), tm)
-    side, travel, bot = _strokes(
-        lay, errors, dm, tm, rotation=rotation, rotated_points=rotated_points
-    )
-    return {
+    stats = {
         "nominal_clearance_m": nominal,
         "clearance_quantile_m": _quantile(d, 1.0 - target, method="lower"),
         "collision_probability": collision,
@@ -719,6 +795,7 @@ def _release_statistics(
         "bottom_stroke_m": None if bot is None else _quantile(bot, target),
         "clearance_samples_m": d[:, : min(samples, 20_000)].T.copy(),
     }
+    return stats, (np.concatenate(lo), np.concatenate(hi)) if intervals else None
 
 
 def _sample_clearances(lay: _Layout, errors: _Errors, offset_m: float, rotation, rotated_points):
@@ -729,7 +806,15 @@ def _sample_clearances(lay: _Layout, errors: _Errors, offset_m: float, rotation,
     rnx, rny = _rotated(lay.n, c, s)
     rpx, rpy = _rotated_points(lay, rotation, rotated_points)
     tx, ty = errors.translation(offset_m, lay.n[lay.nest])
-    return rnx * (lay.p[:, :1] - rpx - tx) + rny * (lay.p[:, 1:2] - rpy - ty)
+    # rnx (p_x − rpx − t_x) + rny (p_y − rpy − t_y), in place (the products commute exactly)
+    d = np.subtract(lay.p[:, :1], rpx)
+    d -= tx
+    d *= rnx
+    dy = np.subtract(lay.p[:, 1:2], rpy, out=rnx)
+    dy -= ty
+    dy *= rny
+    d += dy
+    return d
 
 
 def analyse_placement(
@@ -783,16 +868,19 @@ def analyse_placement(
     opts = dataclasses.replace(options or PlacementOptions(), **settings).checked()
     errors = _sample_errors(opts.samples, opts.sigma_xy_m, opts.sigma_theta_rad, opts.seed)
     need = math.ceil(opts.target_probability * opts.samples)
-    rotation = errors.rotation(opts.offset_rad)
-    rp = _rotated(lay.p, *rotation)  # once: the clearances, strokes and smallest offset at θ_m
-    stats = _release_statistics(lay, errors, opts, rotation, rp)
-    best = _best_offsets(lay, errors, opts, need)
-    if best.offset_rad is not None and best.offset_rad == opts.offset_rad:
-        min_offset = best.min_offset_m  # a run that adopted the best offsets: already known
+    known = _remembered_best(lay, opts)
+    # a run that adopted the best offsets asks for the smallest δ_m at θ_m again: known
+    adopted = known is not None and known.offset_rad == opts.offset_rad
+    stats, intervals = _release_statistics(lay, errors, opts, intervals=not adopted)
+    if adopted:
+        assert known is not None
+        min_offset = known.min_offset_m
     else:
-        min_offset = _min_offset(
-            lay, errors, opts.offset_rad, need, rotation=rotation, rotated_points=rp
-        )
+        min_offset = _smallest_offsets(
+            lay, errors, opts.offset_rad, need, margin=False, intervals=intervals
+        )[0]
+    del intervals  # (N,) arrays: not held while the search runs
+    best = _best_offsets(lay, errors, opts, need)
     return PlacementResult(
         side_points_m=np.asarray(side_points_m, dtype=float),
         side_normals=np.asarray(side_normals, dtype=float),
