@@ -106,4 +106,5 @@ def test_blocks_of_the_sample_give_the_whole_samples_numbers(monkeypatch):
     analysis._SEARCH_MEMO.clear()
     assert repr(blocks.to_dict()) == repr(whole.to_dict())
     assert np.array_equal(blocks.clearance_samples_m, whole.clearance_samples_m)
-    assert whole.min_offset_m is not None and whole.best_offset_m is not None
+    assert whole.min_offset_m is not None
+    assert whole.best_offset_m is not None
