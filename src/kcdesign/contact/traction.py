@@ -242,9 +242,13 @@ def _inside_ray_nodes(r_hi, depth, s, ws):
     return np.concatenate([ra, rb, rc], axis=1), np.concatenate([wa, wb, wc], axis=1)
 
 
+_IDENTITY = np.eye(3)
+_IDENTITY.flags.writeable = False
+
+
 def von_mises(stress: np.ndarray) -> np.ndarray:
     """Von Mises equivalent stress of tensors (..., 3, 3)."""
-    dev = stress - np.trace(stress, axis1=-2, axis2=-1)[..., None, None] * np.eye(3) / 3.0
+    dev = stress - np.trace(stress, axis1=-2, axis2=-1)[..., None, None] * _IDENTITY / 3.0
     return np.sqrt(1.5 * np.sum(dev**2, axis=(-2, -1)))
 
 
