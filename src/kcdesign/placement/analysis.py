@@ -259,7 +259,8 @@ def _quantile(x: np.ndarray, q: float, *, method: str = "higher"):
     count = x.shape[-1]
     rank = (count - 1) * q
     kth = math.ceil(rank) if method == "higher" else math.floor(rank)
-    return np.partition(x, kth, axis=-1)[..., kth]
+    # a copy: the rank's view would keep the whole partitioned (k, N) array alive
+    return np.partition(x, kth, axis=-1)[..., kth].copy()
 
 
 def _largest_stroke(side: np.ndarray, bot: np.ndarray | None, q: float) -> float:
