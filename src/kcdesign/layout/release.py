@@ -240,11 +240,16 @@ def all_nesting_margins(
     p = np.asarray(points_xy_m, dtype=float)
     f = np.asarray(forces_xy, dtype=float)
     s = p.shape[0]
-    out = np.empty((s, 4))
-    for j in range(4):
-        rows = release_rows(p, f, np.full(s, j), length_m)
-        out[:, j] = release_margins(rows, zero_rows=zero_rows)[0]
-    return out
+    # the four choices at once (rows of each choice as a batch axis): the same products, sums and
+    # angles as one choice at a time, so the same bits, in one pass of small numpy calls
+    # instead of four (the refinement and the search call this once per set, thousands of µs)
+    p4 = np.broadcast_to(p[:, None], (s, 4, *p.shape[1:]))
+    f4 = np.broadcast_to(f[:, None], (s, 4, *f.shape[1:]))
+    rows = release_rows(p4, f4, np.broadcast_to(_CHOICES, (s, 4)), length_m)
+    return release_margins(rows, zero_rows=zero_rows)[0]
+
+
+_CHOICES = np.arange(4, dtype=np.int64)
 
 
 def choose_releasable_nesting(
