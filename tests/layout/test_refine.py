@@ -7,6 +7,7 @@ with the search's own vectorised metric (S11–S13) and the closed-form room of 
 from __future__ import annotations
 
 import dataclasses
+import functools
 import importlib.util
 import itertools
 from pathlib import Path
@@ -291,3 +292,109 @@ def test_refinement_refuses_no_faces_and_no_layout():
     assert none.best is None
     with pytest.raises(InputError, match="the search found no layout to refine"):
         refine_search(none, square_paths(9e-3, edge_clearance_m=0.5e-3))
+
+
+def _ellipse_paths(a_m=12e-3, b_m=7e-3, k=64):
+    """An elliptic rim as one loop face: a polygon on the ellipse with the ellipse's normals
+    (they miss the centre, so four contacts on it restrain the rotation)."""
+    ang = np.linspace(0.0, 2 * np.pi, k + 1)
+    ang[-1] = 0.0
+    pts = np.column_stack([a_m * np.cos(ang), b_m * np.sin(ang), np.zeros(k + 1)])
+    nrm = np.column_stack([np.cos(ang) / a_m, np.sin(ang) / b_m, np.zeros(k + 1)])
+    nrm /= np.linalg.norm(nrm, axis=1)[:, None]
+    path = FacePath(pts, nrm, 0.0, 0.0, loop=True)
+    return (dataclasses.replace(path, hi_m=path.length_m),)
+
+
+@functools.lru_cache(maxsize=1)
+def _smooth_problems():
+    """Refinement problems (square faces and an elliptic loop; slender pins, minimum distance)."""
+    from kcdesign.layout.refine import _Problem, _start_on_faces
+
+    body = IndenterBody.make(2e-3, pin_diameter_m=1.5e-3, pin_length_m=8e-3)
+    pts, nrm = square(4)
+    opts = LayoutOptions(min_distance_m=2e-3)
+    square_best = find_layout(pts, nrm, opts).best
+    rim_paths = _ellipse_paths()
+    on_rim = [rim_paths[0].at(s) for s in np.arange(24) * rim_paths[0].length_m / 24 + 1e-4]
+    rim_p = np.array([p for p, _ in on_rim])
+    rim_n = np.array([n for _, n in on_rim])
+    rim_best = find_layout(rim_p, rim_n, opts).best
+    out = []
+    for best, paths in (
+        (square_best, square_paths(HALF, edge_clearance_m=CLEARANCE)),
+        (rim_best, rim_paths),
+    ):
+        start = _start_on_faces(best, paths, 1e-3)
+        assert all(p is not None for p in start.paths)
+        prob = _Problem(start, opts, body, None, best.min_restoring_moment_m)
+        out.append((prob, start))
+    return out
+
+
+def test_smooth_constraints_of_a_batch_are_those_of_each_point_to_the_last_bit():
+    """The batch evaluation (SLSQP's finite-difference points in one call) gives each row the
+    bits of that point alone, so the refinement's path does not depend on the batching."""
+    rng = np.random.default_rng(3)
+    for prob, start in _smooth_problems():
+        z = np.column_stack(
+            [rng.uniform(start.lo_b, start.hi_b, size=(40, 4)), rng.uniform(0, 1.2, 40)]
+        )
+        rows = prob.smooth_constraints_batch(z)
+        assert rows.shape == (40, 6 + 4 + 6 + 6)
+        for k in range(40):
+            prob._last = None
+            assert np.array_equal(prob.smooth_constraints(z[k]), rows[k])
+        # the values themselves: t enters the six moment rows with slope −1, nothing else
+        dz = z.copy()
+        dz[:, 4] += 0.25
+        diff = prob.smooth_constraints_batch(dz) - rows
+        finite = rows[:, :6] < 1e3 - 10  # a parallel pair's row is the constant 1e3
+        assert np.allclose(diff[:, :6][finite], -0.25, rtol=0, atol=1e-12)
+        assert np.array_equal(diff[:, 6:], np.zeros_like(diff[:, 6:]))
+
+
+def test_slsqp_with_the_refinements_jacobian_takes_scipys_own_steps():
+    """Given :meth:`_Problem.smooth_jacobian`, SLSQP ends on the very point it reaches with its
+    own finite differences (the same steps, turned at the bounds), on a face and on a loop."""
+    import warnings
+
+    from scipy.optimize import minimize
+
+    for prob, start in _smooth_problems():
+        bounds = [*start.bounds, (0.0, None)]
+        lower = np.array([b[0] for b in start.bounds] + [0.0])
+        upper = np.array([b[1] for b in start.bounds] + [np.inf])
+        x0 = np.r_[np.clip(np.array([0.3, -0.2, 0.1, -0.4]), start.lo_b, start.hi_b), 0.5]
+        x0[0] = start.hi_b[0]  # one contact starts at its edge: the step there turns back
+        runs = []
+        for jac in (None, functools.partial(prob.smooth_jacobian, lower=lower, upper=upper)):
+            con = {"type": "ineq", "fun": prob.smooth_constraints}
+            if jac is not None:
+                con["jac"] = jac
+            with np.errstate(all="ignore"), warnings.catch_warnings():
+                warnings.simplefilter("ignore", RuntimeWarning)  # scipy's clip at a bound
+                res = minimize(
+                    lambda z: -z[4],
+                    x0,
+                    jac=lambda z: np.r_[np.zeros(4), -1.0],
+                    method="SLSQP",
+                    bounds=bounds,
+                    constraints=[con],
+                    options={"maxiter": 40, "ftol": 1e-12},
+                )
+            runs.append(res)
+        assert runs[0].nit == runs[1].nit > 1
+        assert np.array_equal(runs[0].x, runs[1].x)
+
+
+def test_forward_steps_turn_at_a_bound_and_scale_with_large_values():
+    from kcdesign.layout.refine import _forward_steps
+
+    h = np.sqrt(np.finfo(float).eps)
+    lower = np.array([-1.0, -1.0, 2.0, -np.inf, 0.0])
+    upper = np.array([1.0, 1.0, 2.0, np.inf, np.inf])
+    z = np.array([0.5, 1.0, 2.0, 1e10, 0.0])
+    # inside: +h; at the upper bound: −h; a fixed variable: 0 (no room either way); where
+    # z + h rounds to z: h·|z|; at the lower bound 0 of t: +h
+    assert _forward_steps(z, lower, upper).tolist() == [h, -h, 0.0, h * 1e10, h]

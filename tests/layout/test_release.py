@@ -23,6 +23,7 @@ from kcdesign.layout.release import (
     all_nesting_margins,
     check_release,
     release_margins,
+    release_rows,
 )
 from kcdesign.placement.clearance import signed_clearances
 from kcdesign.planar import lines_of_action
@@ -238,3 +239,22 @@ def test_a_zero_row_blocks_a_final_set_but_is_left_to_the_refinement_in_the_sear
 def test_a_negative_or_nan_release_margin_is_refused(bad):
     with pytest.raises(InputError, match="release margin"):
         LayoutOptions(min_release_margin=bad).checked()
+
+
+def test_all_nesting_margins_in_one_batch_are_each_choice_alone_to_the_last_bit():
+    """The four nesting choices of a set as one batch axis give the numbers of each choice's
+    own rows and margins (the same products, angles and minima), for "block" and "ignore"."""
+    rng = np.random.default_rng(11)
+    p = rng.normal(size=(200, 4, 2)) * 0.01
+    ang = rng.uniform(0, 2 * np.pi, size=(200, 4))
+    f = np.stack([np.cos(ang), np.sin(ang)], axis=-1)
+    p[:20, 1] = 0.0  # contact 1 at the centre of mass, its force
+    f[:20, 1] = f[:20, 0, ::-1] * [-1.0, 1.0]  # across n_0: choice 0 has a zero row
+    for zero_rows in ("block", "ignore"):
+        got = all_nesting_margins(p, f, zero_rows=zero_rows)
+        for j in range(4):
+            alone = release_margins(release_rows(p, f, np.full(200, j)), zero_rows=zero_rows)[0]
+            assert np.array_equal(got[:, j], alone)
+        one = all_nesting_margins(p[:1], f[:1], zero_rows=zero_rows)
+        assert np.array_equal(one, got[:1])
+    assert np.any(all_nesting_margins(p[:20], f[:20]) == -1.0)  # the zero rows block

@@ -14,7 +14,14 @@ import numpy as np
 import pytest
 import trimesh
 
-from kcdesign.layout.room import IndenterBody, PartCollider, cuts_part, part_clearance
+from kcdesign.layout.room import (
+    IndenterBody,
+    PartCollider,
+    cuts_part,
+    indenter_gaps,
+    pair_gaps,
+    part_clearance,
+)
 from kcdesign.tolerances import PART_ROOM_RTOL
 
 MARGIN = 1e-4  # relative distance from the bound of the cases compared
@@ -120,3 +127,23 @@ def test_flipped_normal_puts_the_tip_inside_and_is_refused():
     ok, dist = PartCollider(mesh).ball_clear(p[1] - 5e-3 * np.array([1, 0, 0]), 1e-3)
     assert not ok
     assert dist == pytest.approx(-5e-3)
+
+
+def test_pair_gaps_of_a_batch_are_the_gap_table_to_the_last_bit():
+    """pair_gaps (the refinement's batched room constraint) gives indenter_gaps' entries, for
+    full balls and slender pins, and a pair of full balls touching on a 90° corner has gap 0."""
+    rng = np.random.default_rng(5)
+    pts = rng.uniform(-10e-3, 10e-3, size=(30, 4, 3))
+    nrm = rng.normal(size=(30, 4, 3))
+    i, j = np.triu_indices(4, 1)
+    for body in (IndenterBody.make(3e-3), IndenterBody.make(3e-3, pin_diameter_m=1e-3)):
+        got = pair_gaps(pts, nrm, body, i, j)
+        assert got.shape == (30, 6)
+        for k in range(30):
+            assert np.array_equal(got[k], indenter_gaps(pts[k], nrm[k], body)[i, j])
+    R = 2e-3
+    d = (np.sqrt(2) - 1) * R  # the module's corner rule: balls at d from the corner touch
+    corner = np.array([[[d, 0.0, 0.0], [0.0, d, 0.0]]])
+    normals = np.array([[[0.0, -1.0, 0.0], [-1.0, 0.0, 0.0]]])
+    gap = pair_gaps(corner, normals, IndenterBody.make(R, pin_length_m=2 * R), [0], [1])
+    assert gap[0, 0] == pytest.approx(0.0, abs=1e-15)

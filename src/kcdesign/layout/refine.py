@@ -10,14 +10,15 @@ search, and room for the indenters (S15: bodies clear of each other and of the p
 with :mod:`kcdesign.layout.room`). The result no longer depends on the candidate spacing.
 
 The objective is a minimum over the ICRs and the room constraint a yes/no test, so the problem
-is put in a smooth form for SLSQP (:func:`scipy.optimize.minimize`, finite-difference
-gradients) — maximise t with every ICR's moment ≥ t, every facet of the wrench tetrahedron at
-least the margin from the origin, the bodies' capsule gaps ≥ 0 and the contacts inside their
-faces — which lands on the active constraints; two restarts nudged off symmetry escape the
-saddle a symmetric start can stop on. Its answer is kept only when it passes every exact check
-(:meth:`_Problem.evaluate`, including the room check against the part); otherwise bounded
-Nelder–Mead on the exact checks (infeasible positions as a barrier) searches from the grid
-point. Only positions that raise Q are kept, so refinement never lowers Q.
+is put in a smooth form for SLSQP (:func:`scipy.optimize.minimize`; forward-difference gradients
+with scipy's own steps, evaluated in one batch) — maximise t with every ICR's moment ≥ t, every
+facet of the wrench tetrahedron at least the margin from the origin, the bodies' capsule gaps ≥
+0 and the contacts inside their faces — which lands on the active constraints; two restarts
+nudged off symmetry escape the saddle a symmetric start can stop on. Its answer is kept only
+when it passes every exact check (:meth:`_Problem.evaluate`, including the room check against
+the part); otherwise bounded Nelder–Mead on the exact checks (infeasible positions as a barrier)
+searches from the grid point. Only positions that raise Q are kept, so refinement never lowers
+Q.
 :func:`refine_search` refines the search's four best sets and keeps the best result: the
 refinement is local, and a coarse grid can put its optimum in another basin.
 
@@ -48,11 +49,12 @@ from kcdesign.layout.room import (
     colliding_pairs,
     cuts_part,
     indenter_gaps,
+    pair_gaps,
     part_collider,
 )
 from kcdesign.layout.search import Layout, LayoutOptions
 from kcdesign.planar import FacePath, face_paths  # noqa: F401 (moved to planar, issue 12)
-from kcdesign.tolerances import HULL_INTERIOR_TOL, PARALLEL_SIN
+from kcdesign.tolerances import HULL_INTERIOR_TOL, MIN_INPLANE_NORMAL, PARALLEL_SIN
 
 #: A layout contact lies on a face path when it is within this fraction of the path's length of
 #: it (candidates are placed on the section polylines, so the distance is round-off).
@@ -72,7 +74,8 @@ _NUDGES = (np.array([1.0, -1.0, 1.0, -1.0]), np.array([-1.0, 1.0, 1.0, -1.0]))
 REFINE_STARTS = 4
 #: A smooth constraint (in units of R for the room) below this is active at SLSQP's answer.
 SMOOTH_ACTIVE_RTOL = 1e-6
-#: Iterations of SLSQP on the smooth form (each costs five evaluations for the gradient).
+#: Iterations of SLSQP on the smooth form (each costs five evaluations for the gradient, made
+#: in one batch: :meth:`_Problem.smooth_jacobian`).
 SLSQP_ITERATIONS = 40
 #: Simplex sizes of the successive Nelder–Mead polishes, in units of the step.
 SIMPLEX_STEPS = (0.5, 0.05, 0.005)
@@ -164,6 +167,8 @@ class _Problem:
         self.q_scale = max(float(q_scale), 1e-300)
         self.evaluations = 0
         self.rotation_bound = rotation_bound
+        self.orientation = 1.0  # of the grid layout's wrench tetrahedron, set by _optimise
+        self._last: tuple[bytes, np.ndarray] | None = None  # smooth_constraints' last point
 
     def geometry(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         pts, nrm = [], []
@@ -221,6 +226,20 @@ class _Problem:
         why, m, _, _ = self.evaluate(np.asarray(x, dtype=float))
         return 1.0 if why is not None else -m.min_restoring_moment_m / self.q_scale
 
+    def geometry_batch(self, xs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`geometry` of each row of ``xs`` (b, 4): points and normals (b, 4, 3), the
+        same bits (:func:`_path_at`)."""
+        pts, nrm = [], []
+        for k, path in enumerate(self.paths):
+            if path is None:
+                pts.append(np.broadcast_to(self.fixed_p[k], (len(xs), len(self.fixed_p[k]))))
+                nrm.append(np.broadcast_to(self.fixed_n[k], (len(xs), len(self.fixed_n[k]))))
+                continue
+            p, n = _path_at(path, self.s0[k] + xs[:, k] * self.h)
+            pts.append(p)
+            nrm.append(n)
+        return np.stack(pts, axis=1), np.stack(nrm, axis=1)
+
     def smooth_constraints(self, z: np.ndarray) -> np.ndarray:
         """The problem as smooth inequalities g(z) ≥ 0 in z = (x, t/Q_grid), for SLSQP.
 
@@ -229,45 +248,149 @@ class _Problem:
         ≥ margin (S13: force closure with ε > margin, orientation of the grid layout); the gap
         between the bodies' outer capsules ≥ 0 (exact for full balls, a lower bound for slender
         pins, S15); contact distances ≥ the minimum distance.
+
+        The last point's values are kept (SLSQP asks for the constraints and then their
+        Jacobian at the same point, :meth:`smooth_jacobian`).
         """
-        self.evaluations += 1
-        x, t = z[:4], z[4]
-        p, n = self.geometry(x)
-        pxy, fxy = lines_of_action(p, n)
-        out = []
-        big = 1e3
-        for i, j, k, m4 in _PAIRS:
-            cr = fxy[i, 0] * fxy[j, 1] - fxy[i, 1] * fxy[j, 0]
-            if abs(cr) < PARALLEL_SIN:
-                out.append(big)
-                continue
-            d = pxy[j] - pxy[i]
-            c = pxy[i] + (d[0] * fxy[j, 1] - d[1] * fxy[j, 0]) / cr * fxy[i]
-            m = sum(
-                abs((pxy[r, 0] - c[0]) * fxy[r, 1] - (pxy[r, 1] - c[1]) * fxy[r, 0])
-                for r in (k, m4)
+        z = np.asarray(z, dtype=float)
+        key = z.tobytes()
+        if self._last is None or self._last[0] != key:
+            self._last = (key, self.smooth_constraints_batch(z[None])[0])
+        return self._last[1]
+
+    def smooth_constraints_batch(self, zs: np.ndarray) -> np.ndarray:
+        """:meth:`smooth_constraints` at each row of ``zs`` (b, 5), in one pass: (b, m).
+
+        Every value is the same sequence of products and sums as for one point alone, so a
+        row's bits do not depend on the batch (tests/layout/test_refine.py checks it).
+        """
+        zs = np.asarray(zs, dtype=float)
+        self.evaluations += len(zs)
+        x, t = zs[:, :4], zs[:, 4]
+        p, n = self.geometry_batch(x)
+        pxy, fxy = _lines_of_action_batch(p, n)
+        first, second, third, fourth = _PAIR_COLUMNS
+        fi, fj = fxy[:, first], fxy[:, second]
+        cr = fi[..., 0] * fj[..., 1] - fi[..., 1] * fj[..., 0]
+        d = pxy[:, second] - pxy[:, first]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            c = (
+                pxy[:, first]
+                + ((d[..., 0] * fj[..., 1] - d[..., 1] * fj[..., 0]) / cr)[..., None] * fi
             )
-            out.append(m / self.q_scale - t)
+            arms = [
+                np.abs(
+                    (pxy[:, r, 0] - c[..., 0]) * fxy[:, r, 1]
+                    - (pxy[:, r, 1] - c[..., 1]) * fxy[:, r, 0]
+                )
+                for r in (third, fourth)
+            ]
+            moments = np.where(
+                np.abs(cr) < PARALLEL_SIN, 1e3, (arms[0] + arms[1]) / self.q_scale - t[:, None]
+            )
+        out = [moments]
         L = self.opts.torque_length_m
-        w = np.column_stack([fxy, (pxy[:, 0] * fxy[:, 1] - pxy[:, 1] * fxy[:, 0]) / L])
+        torque = (pxy[..., 0] * fxy[..., 1] - pxy[..., 1] * fxy[..., 0]) / L
+        w = np.concatenate([fxy, torque[..., None]], axis=-1)
         scale = max(self.opts.margin, 1e-3)
-        tri = w[_OTHERS]  # (4, 3, 3): the facet opposite each wrench
+        tri = w[:, _OTHERS]  # (b, 4, 3, 3): the facet opposite each wrench
         det = np.linalg.det(tri) * _ALTERNATE * self.orientation
-        area = np.linalg.norm(np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]), axis=1)
-        height = np.where(area > 0, det / np.where(area > 0, area, 1.0), -1.0)
-        out.extend((height - self.opts.margin) / scale)
+        u = tri[:, :, 1] - tri[:, :, 0]
+        v = tri[:, :, 2] - tri[:, :, 0]
+        c0 = u[..., 1] * v[..., 2] - u[..., 2] * v[..., 1]  # u × v written out (np.cross's
+        c1 = u[..., 2] * v[..., 0] - u[..., 0] * v[..., 2]  # products, its bits, a tenth of
+        c2 = u[..., 0] * v[..., 1] - u[..., 1] * v[..., 0]  # its time on 3-vectors)
+        area = np.sqrt(c0 * c0 + c1 * c1 + c2 * c2)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            height = np.where(area > 0, det / np.where(area > 0, area, 1.0), -1.0)
+        out.append((height - self.opts.margin) / scale)
         if self.body is not None:
-            gaps = indenter_gaps(p, n, self.body)[_UPPER]
-            out.extend(gaps / self.body.tip_radius_m)
+            gaps = pair_gaps(p, n, self.body, *_UPPER)
+            out.append(gaps / self.body.tip_radius_m)
         if self.opts.min_distance_m > 0:
-            dist = np.linalg.norm(p[:, None] - p[None], axis=2)[_UPPER]
-            out.extend(dist / self.opts.min_distance_m - 1.0)
-        return np.array(out)
+            dist = np.linalg.norm(p[:, _UPPER[0]] - p[:, _UPPER[1]], axis=-1)
+            out.append(dist / self.opts.min_distance_m - 1.0)
+        return np.concatenate(out, axis=1)
+
+    def smooth_jacobian(self, z: np.ndarray, lower: np.ndarray, upper: np.ndarray) -> np.ndarray:
+        """The forward-difference Jacobian of :meth:`smooth_constraints` at ``z``, (m, 5).
+
+        The steps are those SLSQP takes when it is given no Jacobian (scipy's 2-point rule
+        with its absolute step √ε, :func:`_forward_steps`), so the matrix is the same to the
+        last bit; the five perturbed points are evaluated in one batch instead of five calls.
+        """
+        z = np.asarray(z, dtype=float)
+        if (z < lower).any() or (z > upper).any():
+            z = np.clip(z, lower, upper)  # SLSQP may overshoot a bound by an ulp
+        f0 = self.smooth_constraints(z)
+        h = _forward_steps(z, lower, upper)
+        points = np.repeat(z[None], len(z), axis=0)
+        diagonal = np.arange(len(z))
+        points[diagonal, diagonal] = z + h
+        dx = (z + h) - z
+        with np.errstate(divide="ignore", invalid="ignore"):
+            return ((self.smooth_constraints_batch(points) - f0) / dx[:, None]).T
+
+
+def _forward_steps(z: np.ndarray, lower: np.ndarray, upper: np.ndarray) -> np.ndarray:
+    """The one-sided finite-difference steps of SLSQP without a Jacobian (scipy ≥ 1.11).
+
+    SLSQP differentiates the constraints with an absolute step h = √ε (ε the float64 epsilon)
+    forward, falling back to √ε · max(1, |z|) (signed as z, + at 0) where z + h rounds to z,
+    and turned backward where the forward step leaves the bounds; where neither fits, the step
+    runs to the farther bound. Matching it keeps the refinement's path to the last bit.
+    """
+    h = np.full(z.shape, _FD_STEP)
+    sign = (z >= 0).astype(float) * 2 - 1
+    h = np.where((z + h) - z == 0, _FD_STEP * sign * np.maximum(1.0, np.abs(z)), h)
+    if np.all((lower == -np.inf) & (upper == np.inf)):
+        return h
+    below, above = z - lower, upper - z
+    leaves = ((z + h) < lower) | ((z + h) > upper)
+    fits = np.abs(h) <= np.maximum(below, above)
+    h = np.where(leaves & fits, -h, h)
+    h = np.where(~fits & (above >= below), above, h)
+    return np.where(~fits & (above < below), -below, h)
+
+
+#: SLSQP's finite-difference step (scipy.optimize's ``_epsilon``).
+_FD_STEP = float(np.sqrt(np.finfo(np.float64).eps))
+
+
+def _path_at(path: FacePath, s_m: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """:meth:`FacePath.at` at every arc length of ``s_m`` (b,): points and unit normals (b, 3).
+
+    The same operations element by element (the normal's length as n·n summed in order,
+    which is what ``n @ n`` does on a 3-vector), so the same bits.
+    """
+    cum = path.cumlength_m
+    L = float(cum[-1])
+    s = np.asarray(s_m, dtype=float)
+    s = np.mod(s, L) if path.loop and L > 0 else np.minimum(np.maximum(s, 0.0), L)
+    i = np.clip(np.searchsorted(cum, s, side="right") - 1, 0, len(cum) - 2)
+    span = cum[i + 1] - cum[i]
+    t = np.where(span > 0, (s - cum[i]) / np.where(span > 0, span, 1.0), 0.0)[:, None]
+    a, b = path.points_m[i], path.points_m[i + 1]
+    p = a + t * (b - a)
+    n = (1.0 - t) * path.normals[i] + t * path.normals[i + 1]
+    length = np.sqrt(n[:, 0] * n[:, 0] + n[:, 1] * n[:, 1] + n[:, 2] * n[:, 2])
+    return p, n / length[:, None]
+
+
+def _lines_of_action_batch(p: np.ndarray, n: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`lines_of_action` of (b, 4, 3) points and normals (the same bits)."""
+    f = -n[..., :2]
+    length = np.hypot(f[..., 0], f[..., 1])
+    if not np.all(length > MIN_INPLANE_NORMAL):
+        bad = int(np.flatnonzero(~np.all(length > MIN_INPLANE_NORMAL, axis=1))[0])
+        lines_of_action(p[bad], n[bad])  # raises its InputError for that set
+    return p[..., :2], f / length[..., None]
 
 
 _ONE = np.arange(4, dtype=np.int64)[None]
 _PAIRS = ((0, 1, 2, 3), (0, 2, 1, 3), (0, 3, 1, 2), (1, 2, 0, 3), (1, 3, 0, 2), (2, 3, 0, 1))
 _UPPER = np.triu_indices(4, 1)
+_PAIR_COLUMNS = tuple(np.array(column) for column in zip(*_PAIRS, strict=True))
 _OTHERS = np.array([[r for r in range(4) if r != i] for i in range(4)])
 _ALTERNATE = np.array([1.0, -1.0, 1.0, -1.0])
 
@@ -499,6 +622,7 @@ def _optimise(prob: _Problem, bounds, lo_b, hi_b) -> np.ndarray | None:
     pxy, fxy = lines_of_action(p0, n0)
     w = np.column_stack([fxy, (pxy[:, 0] * fxy[:, 1] - pxy[:, 1] * fxy[:, 0])])
     prob.orientation = 1.0 if np.linalg.det(w[1:]) > 0 else -1.0  # sign of (−1)^0 det(w1..w3)
+    prob._last = None  # the constraints depend on the orientation
     _slsqp_starts(best, bounds)
     if best.x is not None:
         return best.x  # exactly feasible: the answer
@@ -526,14 +650,24 @@ def _slsqp(best: _Best, bounds, x0: np.ndarray) -> None:
     """One SLSQP run on the smooth form from ``x0``; its answer is considered."""
     from scipy.optimize import minimize
 
+    bounds = [*bounds, (0.0, None)]
+    lower = np.array([-np.inf if lo is None else float(lo) for lo, _ in bounds])
+    upper = np.array([np.inf if hi is None else float(hi) for _, hi in bounds])
+    prob = best.prob
     with np.errstate(all="ignore"):
         res = minimize(
             lambda z: -z[4],
             np.r_[np.clip(x0, best.lo_b, best.hi_b), -best.f],
             jac=lambda z: np.r_[np.zeros(4), -1.0],
             method="SLSQP",
-            bounds=[*bounds, (0.0, None)],
-            constraints=[{"type": "ineq", "fun": best.prob.smooth_constraints}],
+            bounds=bounds,
+            constraints=[
+                {
+                    "type": "ineq",
+                    "fun": prob.smooth_constraints,
+                    "jac": lambda z: prob.smooth_jacobian(z, lower, upper),
+                }
+            ],
             options={"maxiter": SLSQP_ITERATIONS, "ftol": 1e-12},
         )
     if np.all(np.isfinite(res.x)):

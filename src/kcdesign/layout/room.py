@@ -306,6 +306,40 @@ def indenter_gaps(points_m: Any, normals: Any, body: IndenterBody) -> np.ndarray
     return gaps
 
 
+def pair_gaps(points_m: Any, normals: Any, body: IndenterBody, first: Any, second: Any
+              ) -> np.ndarray:  # fmt: skip
+    """Clearance between the outer capsules of the pairs (first[k], second[k]), batched (m).
+
+    The numbers of :func:`indenter_gaps` ``[first, second]`` (the same products and sums),
+    for many sets of contacts at once and only for the pairs asked for: the refinement
+    evaluates its six pairs at every finite-difference point of SLSQP.
+
+    Parameters
+    ----------
+    points_m : (..., n, 3) float, m
+    normals : (..., n, 3) float
+        Non-zero (normalised here, as :func:`indenter_gaps` does).
+    body : IndenterBody
+    first, second : (k,) int
+        The pairs.
+
+    Returns
+    -------
+    (..., k) float, m
+    """
+    p = np.asarray(points_m, dtype=float)
+    n = np.asarray(normals, dtype=float)
+    length = np.linalg.norm(n, axis=-1)
+    if not np.all(length > 0):
+        raise InputError("indenter room: every normal must be non-zero")
+    n = n / length[..., None]
+    a = p + body.cap_height_m * n
+    b = p + body.pin_length_m * n
+    i, j = np.asarray(first), np.asarray(second)
+    d = segment_distances(a[..., i, :], b[..., i, :], a[..., j, :], b[..., j, :])
+    return d - 2 * body.pin_radius_m
+
+
 #: Internal length unit of the collision model: millimetres. The narrow phase of the collision
 #: library (GJK) works to an absolute tolerance, so the part is built at a scale where the
 #: tolerance below is far under any length that matters (1e-9 mm).
