@@ -39,19 +39,24 @@ DEFAULT_TORQUE_LENGTH_M = TORQUE_LENGTH_M
 
 def facet_distance(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> float:
     """Distance from the origin to the plane through three wrenches (0 if they are collinear)."""
-    # np.cross written out (the same products and differences, so the same bits; np.cross on
-    # 3-vectors cost half of evaluate_quadruple)
     a0, a1, a2 = np.asarray(a, dtype=float).tolist()
     b0, b1, b2 = np.asarray(b, dtype=float).tolist()
     c0, c1, c2 = np.asarray(c, dtype=float).tolist()
+    return _facet_distance(a0, a1, a2, b0, b1, b2, c0, c1, c2)
+
+
+def _facet_distance(a0, a1, a2, b0, b1, b2, c0, c1, c2) -> float:
+    """:func:`facet_distance` on floats. np.cross, np.linalg.norm and np.dot written out: the
+    same products, summed in the same order (a 3-vector's norm is √(x·x), x·x summed left to
+    right), so the same bits at a tenth of the cost (they were most of evaluate_quadruple)."""
     u0, u1, u2 = b0 - a0, b1 - a1, b2 - a2
     v0, v1, v2 = c0 - a0, c1 - a1, c2 - a2
-    normal = np.array([u1 * v2 - u2 * v1, u2 * v0 - u0 * v2, u0 * v1 - u1 * v0])
-    area2 = float(np.linalg.norm(normal))
+    n0, n1, n2 = u1 * v2 - u2 * v1, u2 * v0 - u0 * v2, u0 * v1 - u1 * v0
+    area2 = math.sqrt(n0 * n0 + n1 * n1 + n2 * n2)
     if area2 == 0.0:
         return 0.0
-    bc = np.array([b1 * c2 - b2 * c1, b2 * c0 - b0 * c2, b0 * c1 - b1 * c0])
-    return abs(float(np.dot(np.asarray(a, dtype=float), bc))) / area2
+    bc0, bc1, bc2 = b1 * c2 - b2 * c1, b2 * c0 - b0 * c2, b0 * c1 - b1 * c0
+    return abs(a0 * bc0 + a1 * bc1 + a2 * bc2) / area2
 
 
 @dataclass(frozen=True)
@@ -124,27 +129,27 @@ def evaluate_quadruple(
     p = np.asarray(points_xy, dtype=float)
     f = np.asarray(forces_xy, dtype=float)
     icrs = _distinct_icrs(p, f)
+    # in floats, term by term as S11 reads (Python's sum from 0, left to right)
+    pl, fl = p.tolist(), f.tolist()
     moments = np.array(
         [
-            sum(abs((p[k, 0] - c[0]) * f[k, 1] - (p[k, 1] - c[1]) * f[k, 0]) for k in range(4))
-            for c in icrs
+            sum(
+                abs((pk[0] - cx) * fk[1] - (pk[1] - cy) * fk[0])
+                for pk, fk in zip(pl[:4], fl[:4], strict=True)
+            )
+            for cx, cy in icrs
         ]
     )
     q = float(moments.min()) if moments.size else 0.0
 
     w = planar_wrenches(p, f, torque_length_m)
     # Barycentric coordinates of the origin in the tetrahedron w0..w3: λ_i ∝ the signed volume
-    # with w_i replaced by the origin.
-    signed = np.array(
-        [
-            (-1) ** i * np.linalg.det(np.delete(w, i, axis=0))
-            for i in range(4)  # det of the other three, alternating sign
-        ]
-    )
+    # with w_i replaced by the origin: det of the other three, alternating sign (one batched det)
+    signed = np.linalg.det(w[_OTHER_THREE]) * _ALTERNATING
     total = signed.sum()
     bary = signed / total if total != 0.0 else np.zeros(4)
-    facets = [facet_distance(*np.delete(w, i, axis=0)) for i in range(4)]
-    eps = min(facets)
+    wl = w.tolist()
+    eps = min(_facet_distance(*wl[j], *wl[k], *wl[m]) for j, k, m in _OTHER_THREE.tolist())
     closed = bool(np.all(signed > 0) or np.all(signed < 0)) and eps > HULL_INTERIOR_TOL
     return QuadrupleMetric(
         icrs_m=np.array(icrs).reshape(-1, 2),
@@ -156,20 +161,30 @@ def evaluate_quadruple(
     )
 
 
-def _distinct_icrs(p: np.ndarray, f: np.ndarray) -> list[np.ndarray]:
+#: The three wrenches other than each one, and the sign (−1)^i of its signed volume.
+_OTHER_THREE = np.array([[k for k in range(4) if k != i] for i in range(4)])
+_ALTERNATING = np.array([1.0, -1.0, 1.0, -1.0])
+
+
+def _distinct_icrs(p: np.ndarray, f: np.ndarray) -> list[tuple[float, float]]:
     """The pairwise intersections of the four lines of action (S11's ICRs): none for a parallel
     pair, and one of those closer than ICR_MERGE_RTOL of the part size."""
     scale = max(float(np.max(np.abs(p))), 1e-300)
-    icrs: list[np.ndarray] = []
+    pl, fl = p.tolist(), f.tolist()
+    icrs: list[tuple[float, float]] = []
     for i in range(4):
         for j in range(i + 1, 4):
-            cross = f[i, 0] * f[j, 1] - f[i, 1] * f[j, 0]
+            cross = fl[i][0] * fl[j][1] - fl[i][1] * fl[j][0]
             if abs(cross) < PARALLEL_SIN:
                 continue  # parallel lines of action: no instantaneous centre
-            d = p[j] - p[i]
-            s = (d[0] * f[j, 1] - d[1] * f[j, 0]) / cross
-            c = p[i] + s * f[i]
-            if all(np.linalg.norm(c - e) > ICR_MERGE_RTOL * scale for e in icrs):
+            d0, d1 = pl[j][0] - pl[i][0], pl[j][1] - pl[i][1]
+            s = (d0 * fl[j][1] - d1 * fl[j][0]) / cross
+            c = (pl[i][0] + s * fl[i][0], pl[i][1] + s * fl[i][1])
+            if all(
+                math.sqrt((c[0] - e[0]) * (c[0] - e[0]) + (c[1] - e[1]) * (c[1] - e[1]))
+                > ICR_MERGE_RTOL * scale
+                for e in icrs
+            ):
                 icrs.append(c)
     return icrs
 
