@@ -342,6 +342,10 @@ def test_smooth_constraints_of_a_batch_are_those_of_each_point_to_the_last_bit()
         )
         rows = prob.smooth_constraints_batch(z)
         assert rows.shape == (40, 6 + 4 + 6 + 6)
+        p, n = prob.geometry_batch(z[:, :4])  # the faces' table against FacePath.at
+        for k in range(40):
+            pk, nk = prob.geometry(z[k, :4])
+            assert np.array_equal(p[k], pk) and np.array_equal(n[k], nk)
         for k in range(40):
             prob._last = None
             assert np.array_equal(prob.smooth_constraints(z[k]), rows[k])

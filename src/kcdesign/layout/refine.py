@@ -169,6 +169,7 @@ class _Problem:
         self.rotation_bound = rotation_bound
         self.orientation = 1.0  # of the grid layout's wrench tetrahedron, set by _optimise
         self._last: tuple[bytes, np.ndarray] | None = None  # smooth_constraints' last point
+        self._table: _PathTable | None = None  # the four faces as one table (geometry_batch)
 
     def geometry(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         pts, nrm = [], []
@@ -228,17 +229,10 @@ class _Problem:
 
     def geometry_batch(self, xs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """:meth:`geometry` of each row of ``xs`` (b, 4): points and normals (b, 4, 3), the
-        same bits (:func:`_path_at`)."""
-        pts, nrm = [], []
-        for k, path in enumerate(self.paths):
-            if path is None:
-                pts.append(np.broadcast_to(self.fixed_p[k], (len(xs), len(self.fixed_p[k]))))
-                nrm.append(np.broadcast_to(self.fixed_n[k], (len(xs), len(self.fixed_n[k]))))
-                continue
-            p, n = _path_at(path, self.s0[k] + xs[:, k] * self.h)
-            pts.append(p)
-            nrm.append(n)
-        return np.stack(pts, axis=1), np.stack(nrm, axis=1)
+        same bits (:class:`_PathTable`)."""
+        if self._table is None:
+            self._table = _PathTable(self.paths, self.fixed_p, self.fixed_n)
+        return self._table.at(self.s0 + xs * self.h)
 
     def smooth_constraints(self, z: np.ndarray) -> np.ndarray:
         """The problem as smooth inequalities g(z) ≥ 0 in z = (x, t/Q_grid), for SLSQP.
@@ -357,24 +351,54 @@ def _forward_steps(z: np.ndarray, lower: np.ndarray, upper: np.ndarray) -> np.nd
 _FD_STEP = float(np.sqrt(np.finfo(np.float64).eps))
 
 
-def _path_at(path: FacePath, s_m: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """:meth:`FacePath.at` at every arc length of ``s_m`` (b,): points and unit normals (b, 3).
+class _PathTable:
+    """The faces of the four contacts as one table: :meth:`FacePath.at` for all four at many
+    arc lengths in one pass of numpy calls (the same operations element by element, the
+    normal's length as n·n summed in order, which is what ``n @ n`` does on a 3-vector, so the
+    same bits). A contact on no face keeps its fixed point and normal."""
 
-    The same operations element by element (the normal's length as n·n summed in order,
-    which is what ``n @ n`` does on a 3-vector), so the same bits.
-    """
-    cum = path.cumlength_m
-    L = float(cum[-1])
-    s = np.asarray(s_m, dtype=float)
-    s = np.mod(s, L) if path.loop and L > 0 else np.minimum(np.maximum(s, 0.0), L)
-    i = np.clip(np.searchsorted(cum, s, side="right") - 1, 0, len(cum) - 2)
-    span = cum[i + 1] - cum[i]
-    t = np.where(span > 0, (s - cum[i]) / np.where(span > 0, span, 1.0), 0.0)[:, None]
-    a, b = path.points_m[i], path.points_m[i + 1]
-    p = a + t * (b - a)
-    n = (1.0 - t) * path.normals[i] + t * path.normals[i + 1]
-    length = np.sqrt(n[:, 0] * n[:, 0] + n[:, 1] * n[:, 1] + n[:, 2] * n[:, 2])
-    return p, n / length[:, None]
+    def __init__(self, paths: Sequence[FacePath | None], fixed_p, fixed_n) -> None:
+        self.paths = list(paths)
+        on = [k for k, path in enumerate(self.paths) if path is not None]
+        self.on = np.array(on, dtype=np.int64)
+        self.fixed_p, self.fixed_n = np.asarray(fixed_p, float), np.asarray(fixed_n, float)
+        sizes = [len(self.paths[k].cumlength_m) for k in on]
+        self.offset = np.cumsum([0, *sizes[:-1]]).astype(np.int64)
+        self.last = np.array(sizes, dtype=np.int64) - 2
+        self.cum = np.concatenate([self.paths[k].cumlength_m for k in on]) if on else None
+        self.points = np.concatenate([self.paths[k].points_m for k in on]) if on else None
+        self.normals = np.concatenate([self.paths[k].normals for k in on]) if on else None
+        self.length = np.array([float(self.paths[k].cumlength_m[-1]) for k in on])
+        self.wraps = np.array([bool(self.paths[k].loop) for k in on]) & (self.length > 0)
+
+    def at(self, s_m: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Points and unit normals (b, 4, 3) at arc lengths ``s_m`` (b, 4) along each face."""
+        b = len(s_m)
+        p = np.broadcast_to(self.fixed_p, (b, *self.fixed_p.shape)).copy()
+        n = np.broadcast_to(self.fixed_n, (b, *self.fixed_n.shape)).copy()
+        if not len(self.on):
+            return p, n
+        s = s_m[:, self.on]
+        length = self.length
+        with np.errstate(invalid="ignore", divide="ignore"):
+            s = np.where(self.wraps, np.mod(s, length), np.minimum(np.maximum(s, 0.0), length))
+        local = np.column_stack(
+            [
+                np.searchsorted(self.paths[k].cumlength_m, s[:, c], side="right")
+                for c, k in enumerate(self.on)
+            ]
+        )
+        i = np.minimum(np.maximum(local - 1, 0), self.last) + self.offset
+        span = self.cum[i + 1] - self.cum[i]
+        with np.errstate(invalid="ignore", divide="ignore"):
+            t = np.where(span > 0, (s - self.cum[i]) / np.where(span > 0, span, 1.0), 0.0)
+        t = t[..., None]
+        a, e = self.points[i], self.points[i + 1]
+        m = (1.0 - t) * self.normals[i] + t * self.normals[i + 1]
+        size = np.sqrt(m[..., 0] * m[..., 0] + m[..., 1] * m[..., 1] + m[..., 2] * m[..., 2])
+        p[:, self.on] = a + t * (e - a)
+        n[:, self.on] = m / size[..., None]
+        return p, n
 
 
 def _lines_of_action_batch(p: np.ndarray, n: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -471,6 +495,14 @@ def refine_layout(
     >>> r.active
     ('edge clearance', 'edge clearance', 'edge clearance', 'edge clearance')
     """
+    r, active = _refine_pending(layout, paths, options, body, mesh, step_m, sensitivity)
+    return r if active is None else replace(r, active=active())
+
+
+def _refine_pending(layout, paths, options, body, mesh, step_m, sensitivity):
+    """:func:`refine_layout` without its last step: ``(refinement, active)``, where ``active``
+    (None when the grid is kept) computes what stops each contact. :func:`refine_search` asks
+    it of the start it keeps only (the probes are exact evaluations, a part query each)."""
     opts = (options if options is not None else LayoutOptions()).checked()
     if not paths:
         raise InputError("refinement: no side faces to move the contacts along")
@@ -483,7 +515,7 @@ def refine_layout(
     prob, x_best, evaluations = _search_positions(layout, start, opts, body, collider, bound)
     final = None if x_best is None else _checked_metric(prob, x_best, layout, opts)
     if final is None or not _releasable(final, *lines_of_action(*prob.geometry(x_best)), opts):
-        return _grid_kept(layout, start, evaluations, final)
+        return _grid_kept(layout, start, evaluations, final), None
     return _refinement(layout, prob, start, x_best, final, evaluations)
 
 
@@ -575,7 +607,8 @@ def _releasable(final, pxy, fxy, opts) -> bool:
 
 
 def _refinement(layout: Layout, prob: _Problem, start: _Start, x_best, final, evaluations):
-    """The moved layout (its S14 nesting and forces), what stopped each contact, the message."""
+    """The moved layout (its S14 nesting and forces) and the message, with the function that
+    says what stopped each contact (``active`` of the refinement is empty until then)."""
     opts, h = prob.opts, start.h
     p, n = prob.geometry(x_best)
     pxy, fxy = lines_of_action(p, n)
@@ -593,14 +626,17 @@ def _refinement(layout: Layout, prob: _Problem, start: _Start, x_best, final, ev
         release_margin=nest.margin,
     )
     lo_b, hi_b = start.lo_b, start.hi_b
-    active = tuple(_active(prob, x_best, k, lo_b[k], hi_b[k], start.paths[k]) for k in range(4))
+
+    def active() -> tuple[str, ...]:
+        return tuple(_active(prob, x_best, k, lo_b[k], hi_b[k], start.paths[k]) for k in range(4))
+
     gain = (refined.min_restoring_moment_m - layout.min_restoring_moment_m) / prob.q_scale
     message = (
         f"refined along the faces: Q {layout.min_restoring_moment_m * 1e3:.4g} → "
         f"{refined.min_restoring_moment_m * 1e3:.4g} N·mm/N ({100 * gain:+.2f} %), contacts "
         "moved " + ", ".join(f"{abs(v) * 1e3:.3g}" for v in x_best * h) + " mm"
     )
-    return Refinement(layout, refined, x_best * h, active, evaluations, message)
+    return Refinement(layout, refined, x_best * h, (), evaluations, message), active
 
 
 def _optimise(prob: _Problem, bounds, lo_b, hi_b) -> np.ndarray | None:
@@ -775,17 +811,20 @@ def refine_search(
     k = REFINE_STARTS if starts is None else int(starts)
     pool = [result.best, *(t for t in result.ties[1:]), *result.alternatives][: max(k, 1)]
     best: Refinement | None = None
+    best_active = None
     evaluations = 0
     for lay in pool:
-        r = refine_layout(lay, paths, options=result.options, body=body, mesh=mesh, step_m=step_m)
+        r, active = _refine_pending(lay, paths, result.options, body, mesh, step_m, None)
         evaluations += r.evaluations
         if (
             best is None
             or r.refined.min_restoring_moment_m
             > best.refined.min_restoring_moment_m * (1 + IMPROVE_RTOL)
         ):
-            best = r
+            best, best_active = r, active
     assert best is not None
+    if best_active is not None:
+        best = replace(best, active=best_active())
     note = (
         ""
         if best.grid is result.best
