@@ -18,9 +18,10 @@ three promises instead:
 * An :class:`Interrupted` that some callback swallowed is delivered again (every
   ``REDELIVER_S``) until the CLI acknowledges it, and is never printed as "Exception ignored".
 * Nothing is raised while a module is being imported (an exception inside a C extension's
-  initialiser can crash the interpreter: cascadio's, imported by trimesh, does) or while an
-  :class:`Interrupted` is already unwinding (its clean-up runs to its end); the signal is
-  delivered as soon as the import or the clean-up is over.
+  initialiser can crash the interpreter: cascadio's does) or while an :class:`Interrupted` is
+  already unwinding (its clean-up runs to its end); the signal is delivered as soon as the import
+  or the clean-up is over. This holds in the middle of a run too: the CLI imports cascadio when
+  the first STEP file is read, not at start-up (:mod:`kcdesign.deferred`).
 """
 
 from __future__ import annotations

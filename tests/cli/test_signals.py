@@ -242,23 +242,25 @@ def test_signal_turned_into_another_error_is_still_the_signal(tmp_path):
     assert _one_line(done.stderr) == "kcdesign: interrupted by SIGINT"
 
 
-def test_sigint_while_trimesh_imports_cascadio_is_not_a_segfault(tmp_path):
+def test_sigint_while_the_step_reader_imports_cascadio_is_not_a_segfault(tmp_path):
     """Before: SIGINT while trimesh imported cascadio (its STEP reader, a C++ extension)
     segfaulted, 5 of 5 runs, leaving the lock and a ``.c.csv.partial-*`` folder; a plain
-    ``python -c "import trimesh"`` does the same. Signals are deferred while a module imports."""
+    ``python -c "import trimesh"`` does the same. Signals are deferred while a module imports.
+
+    The CLI now imports cascadio in the middle of the run, when the first STEP file is read
+    (kcdesign.deferred): the signal lands there, inside the import, and is still deferred."""
     import importlib.util
+    import shutil
 
     if importlib.util.find_spec("cascadio") is None:
-        pytest.skip("cascadio is not installed (trimesh imports it when it is)")
-    import trimesh
-
-    trimesh.creation.box((20, 16, 5)).export(tmp_path / "plate.stl")
-    run = Run(tmp_path, "cand", "candidates", "plate.stl", "--mass-kg", "0.01", "-o", "c.csv")
+        pytest.skip("cascadio is not installed (the STEP reader imports it when it is)")
+    shutil.copy(Path(__file__).parents[1] / "geometry" / "data" / "box.step", tmp_path)
+    run = Run(tmp_path, "cand", "candidates", "box.step", "--mass-kg", "0.01", "-o", "c.csv")
     run.wait_for(lambda: run.mapped("cascadio"), "cascadio loaded")
     run.proc.send_signal(signal.SIGINT)
     assert run.finish() == 130
     assert _one_line(run.stderr()) == "kcdesign candidates: interrupted by SIGINT"
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["cand.err", "cand.out", "plate.stl"]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["box.step", "cand.err", "cand.out"]
 
 
 #: A module whose import is interrupted by a real SIGINT, and a clean-up during which a second

@@ -12,14 +12,14 @@ import trimesh
 
 from kcdesign.errors import InputError
 from kcdesign.geometry import read_part
-from kcdesign.geometry.cad import step_length_unit
+from kcdesign.geometry.cad import load_step, split_bodies, step_length_unit
 from kcdesign.geometry.repair import boundary_loops, repair_mesh
 from kcdesign.pipeline.stages import part_from_spec
 from kcdesign.spec import parse_spec
 
 DATA = Path(__file__).parent / "data"
 sys.path.insert(0, str(DATA))
-from make_step import prisms_step  # noqa: E402  (the fixture writer)
+from make_step import cylinder_step, prisms_step  # noqa: E402  (the fixture writer)
 
 needs_cascadio = pytest.mark.skipif(
     importlib.util.find_spec("cascadio") is None, reason="needs kcdesign[step] (cascadio)"
@@ -34,6 +34,45 @@ def _rect(w, h):
 def _write_step(path, bodies, unit="mm"):
     path.write_text(prisms_step(path.stem, bodies, unit=unit), encoding="ascii")
     return path
+
+
+@needs_cascadio
+@pytest.mark.parametrize("name", ["box.step", "l-bracket.step", "two.step", "cylinder.step"])
+def test_kcdesigns_step_loader_is_trimeshs_to_the_bit(tmp_path, name):
+    """load_step imports cascadio itself (the CLI keeps trimesh from importing it at start-up,
+    kcdesign.deferred) and tessellates as trimesh's own STEP loader does: the same meshes, bit
+    for bit, the same names, metadata and placements, so every result on a STEP part is the
+    same (this process's trimesh imported cascadio and registered its loader)."""
+    path = DATA / name
+    if name == "two.step":  # two solids of one product: one mesh of two pieces
+        path = _write_step(
+            tmp_path / name,
+            [("small", _rect(5, 5), 2.0, (0, 0)), ("big", _rect(20, 10), 3.0, (10, 0))],
+        )
+    if name == "cylinder.step":  # a curved face: its facets follow the tessellation tolerances
+        path = tmp_path / name
+        path.write_text(cylinder_step("cylinder", 5.0, 3.0), encoding="ascii")
+    ours, theirs = load_step(path), trimesh.load(str(path), process=False)
+    assert isinstance(ours, trimesh.Scene)
+    assert isinstance(theirs, trimesh.Scene)
+    assert list(ours.geometry) == list(theirs.geometry)
+    assert repr(ours.metadata) == repr(theirs.metadata)
+    for key, mine in ours.geometry.items():
+        other = theirs.geometry[key]
+        assert len(mine.faces) > 0
+        assert mine.vertices.tobytes() == other.vertices.tobytes()
+        assert mine.faces.tobytes() == other.faces.tobytes()
+        assert repr(mine.metadata) == repr(other.metadata)
+    for node in theirs.graph.nodes_geometry:
+        np.testing.assert_array_equal(ours.graph[node][0], theirs.graph[node][0])
+    bodies = [(b.name, b.mesh.vertices.tobytes(), b.volume()) for b in split_bodies(ours, "x")]
+    assert bodies == [
+        (b.name, b.mesh.vertices.tobytes(), b.volume()) for b in split_bodies(theirs, "x")
+    ]
+    assert len(bodies) == (2 if name == "two.step" else 1)
+    if name == "cylinder.step":  # 280 facets (2,808 with tol_linear = 1e-4, not the default)
+        assert len(next(iter(ours.geometry.values())).faces) == 280
+        assert bodies[0][2] * 1e9 == pytest.approx(np.pi * 5.0**2 * 3.0, rel=2e-3)  # closed, mm³
 
 
 @needs_cascadio

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import importlib.util
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -83,14 +84,24 @@ def test_step_units_override_the_files_with_a_warning():
     assert not any("states its lengths" in w for w in same.warnings)
 
 
-def test_step_without_cascadio_names_the_extra(monkeypatch):
-    real = importlib.util.find_spec
-    monkeypatch.setattr(
-        readers_module.importlib.util,
-        "find_spec",
-        lambda name, *a: None if name == "cascadio" else real(name, *a),
-    )
-    with pytest.raises(MissingDependency, match=r"pip install kcdesign\[step\]"):
+@pytest.mark.parametrize("how", ["not installed", "blocked by the program"])
+def test_step_without_cascadio_names_the_extra(monkeypatch, how):
+    """cascadio is imported by the STEP reader itself (kcdesign.deferred.load): not installed
+    (no spec, not imported), or blocked by the program (``sys.modules["cascadio"] = None``, which
+    kcdesign leaves alone), both name the extra."""
+    if how == "not installed":
+        real = importlib.util.find_spec
+        monkeypatch.delitem(sys.modules, "cascadio", raising=False)
+        monkeypatch.setattr(
+            importlib.util,
+            "find_spec",
+            lambda name, *a: None if name == "cascadio" else real(name, *a),
+        )
+    else:
+        monkeypatch.setitem(sys.modules, "cascadio", None)
+    with pytest.raises(
+        MissingDependency, match=r"box\.step\) needs cascadio: pip install kcdesign\[step\]"
+    ):
         read_part(DATA / "box.step")
 
 

@@ -12,6 +12,14 @@ as Ctrl-C during a search (:mod:`kcdesign.interrupt`). Registering a sub-command
 argparse, the standard library and light constants, so ``--help``, ``kcdesign materials`` and a
 usage error start in a fraction of a second (tests/cli/test_lazy_start.py, issue 13).
 
+When :func:`main` is the program (called without ``argv``: the ``kcdesign`` console script,
+``python -m kcdesign``), the process is the CLI's, and it keeps trimesh from importing cascadio
+(OpenCASCADE, +34 MB and 0.1–0.3 s) at start-up: :func:`kcdesign.deferred.defer` marks it not
+importable, so trimesh registers no STEP loader of its own in this process, and kcdesign's STEP
+reader (:func:`kcdesign.geometry.cad.load_step`, the same tessellation) imports it when a STEP
+file is read. A caller that passes ``argv`` (a test, a script, a notebook) runs in its own
+process and its trimesh is left as it is.
+
 Output to a closed pipe (``kcdesign materials | head``) ends quietly with status 0; a full disk
 (``> /dev/full``) is exit 2, one line.
 """
@@ -27,7 +35,7 @@ import sys
 import warnings
 from collections.abc import Sequence
 
-from kcdesign import __version__, interrupt
+from kcdesign import __version__, deferred, interrupt
 from kcdesign.errors import InfeasibleDesign, InputError, KCDesignError, MissingDependency
 
 #: Sub-command modules, in the order of the method.
@@ -88,7 +96,13 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Run the CLI with ``argv`` (default ``sys.argv[1:]``); returns the exit status."""
+    """Run the CLI with ``argv`` (default ``sys.argv[1:]``); returns the exit status.
+
+    Without ``argv`` the call is the program's, in a process of its own: cascadio is then
+    imported only if a STEP file is read (the module docstring, :mod:`kcdesign.deferred`).
+    """
+    if argv is None:
+        deferred.defer("cascadio")  # before anything imports trimesh
     with interrupt.handlers(), warnings.catch_warnings():
         warnings.showwarning = _show_warning
         command = "kcdesign"

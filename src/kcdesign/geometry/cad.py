@@ -10,18 +10,25 @@ A file may hold several bodies: the products of an assembly (several meshes in t
 scene) or several solids of one product (one mesh of several closed shells, as cascadio merges
 them). :func:`split_bodies` lists them as connected pieces of surface; :func:`choose_body` takes
 the one the user names, or refuses with the list.
+
+:func:`load_step` tessellates a STEP file as trimesh's own STEP loader does (cascadio to a GLB,
+the GLB to a Scene), but imports cascadio itself, at the first STEP file read: the CLI keeps
+trimesh from importing it at start-up (:mod:`kcdesign.deferred`).
 """
 
 from __future__ import annotations
 
+import os
 import re
+import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 import trimesh
 
-from kcdesign.errors import InputError
+from kcdesign import deferred
+from kcdesign.errors import InputError, MissingDependency
 
 #: Metres per length unit a STEP file may state, by the name kcdesign reports it under.
 _SI_PREFIX_M = {"": 1.0, "MILLI": 1e-3, "CENTI": 1e-2, "DECI": 1e-1, "MICRO": 1e-6, "KILO": 1e3}
@@ -80,6 +87,44 @@ def _length_unit_of(text: str, ref: str) -> StepUnit | None:
         if prefix in _SI_PREFIX_M:
             return StepUnit(_PREFIX_NAME[prefix], _SI_PREFIX_M[prefix])
     return None
+
+
+def load_step(path: str | Path) -> trimesh.Scene:
+    """A STEP file tessellated by cascadio (OpenCASCADE), as a Scene in metres, unprocessed.
+
+    The same steps, arguments and tolerances as trimesh's loader
+    (``trimesh.load(path, process=False)`` through ``trimesh.exchange.cascade.load_step``, trimesh
+    5.2), so the mesh is the same to the bit (tests/geometry/test_cad_input.py compares them):
+    the file copied to ``data.step`` in a temporary folder, ``cascadio.step_to_glb(…,
+    merge_primitives=True, tol_relative=False)`` with cascadio's default linear and angular
+    tolerances, the GLB read with ``merge_primitives=True`` (one mesh per STEP product), and, as
+    ``trimesh.load`` does for a one-mesh STEP scene, the scene's metadata copied to that mesh.
+
+    Raises
+    ------
+    MissingDependency
+        cascadio is not installed (the ``kcdesign[step]`` extra).
+    Exception
+        Whatever cascadio or the GLB reader raise for a file they cannot read (the caller turns
+        it into an :class:`InputError`).
+    """
+    cascadio = deferred.load("cascadio")  # imported here, at the first STEP read
+    if cascadio is None:
+        raise MissingDependency(
+            f"reading STEP ({Path(path).name}) needs cascadio: pip install kcdesign[step], "
+            "or export the part as STL"
+        )
+    with tempfile.TemporaryDirectory() as folder:
+        step = os.path.join(folder, "data.step")
+        with open(path, "rb") as src, open(step, "wb") as dst:
+            dst.write(src.read())
+        glb = os.path.join(folder, "converted.glb")
+        cascadio.step_to_glb(step, glb, merge_primitives=True, tol_relative=False)
+        with open(glb, "rb") as f:
+            scene = trimesh.load_scene(f, file_type="glb", merge_primitives=True, process=False)
+    if len(scene.geometry) == 1:
+        next(iter(scene.geometry.values())).metadata.update(scene.metadata)
+    return scene
 
 
 @dataclass(frozen=True)

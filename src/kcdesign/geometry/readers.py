@@ -27,7 +27,7 @@ import trimesh
 
 from kcdesign.errors import InputError, MissingDependency, require_finite
 from kcdesign.files import require_regular_file
-from kcdesign.geometry.cad import choose_body, split_bodies, step_length_unit
+from kcdesign.geometry.cad import choose_body, load_step, split_bodies, step_length_unit
 from kcdesign.geometry.facecount import count_faces, refuse_too_many_faces
 from kcdesign.geometry.normals import estimate_normals
 from kcdesign.geometry.part import Part, pose_transform, resolve_mass
@@ -269,17 +269,17 @@ def _native_output() -> Iterator[list[str]]:
 def _load_mesh_file(p: Path) -> trimesh.Trimesh | trimesh.Scene | np.ndarray:
     """A Trimesh or Scene (file units, unprocessed) or, for a PLY without faces, the vertices."""
     suffix = p.suffix.lower()
-    if suffix in STEP_SUFFIXES and importlib.util.find_spec("cascadio") is None:
-        raise MissingDependency(
-            f"reading STEP ({p.name}) needs cascadio: pip install kcdesign[step], "
-            "or export the part as STL"
-        )
     counted = count_faces(p, limit=MAX_MESH_FACES)  # before the reader holds it all
     if counted is not None:
         refuse_too_many_faces(p, counted[0], MAX_MESH_FACES, counted[1])
     try:
         with _native_output() as native:
-            loaded = trimesh.load(str(p), process=False)
+            if suffix in STEP_SUFFIXES:  # imports cascadio now (MissingDependency without it)
+                loaded = load_step(p)
+            else:
+                loaded = trimesh.load(str(p), process=False)
+    except MissingDependency:
+        raise
     except Exception as exc:  # trimesh raises many types for a malformed file
         reason = _one_line(native[0]) if native and native[0].strip() else _one_line(exc)
         raise InputError(f"{p} is not a readable {suffix[1:].upper()} file: {reason}") from None

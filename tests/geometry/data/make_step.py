@@ -114,6 +114,55 @@ def prisms_step(name: str, bodies, *, unit: str = "mm") -> str:
     breps = [
         _prism_brep(w, body, outline, height, offset) for body, outline, height, offset in bodies
     ]
+    return _step_text(w, name, breps, unit)
+
+
+def _cylinder_brep(w: _Writer, name: str, radius: float, height: float) -> int:
+    """Add one MANIFOLD_SOLID_BREP of a cylinder on the z axis from z = 0 to ``height``: two
+    planar discs and one CYLINDRICAL_SURFACE face bounded by its two circles and a seam."""
+    x, z = (1.0, 0.0, 0.0), (0.0, 0.0, 1.0)
+
+    def axis(origin, normal=z) -> int:
+        return w.add(
+            f"AXIS2_PLACEMENT_3D('',#{w.point(origin)},#{w.direction(normal)},#{w.direction(x)})"
+        )
+
+    v0 = w.add(f"VERTEX_POINT('',#{w.point((radius, 0.0, 0.0))})")
+    v1 = w.add(f"VERTEX_POINT('',#{w.point((radius, 0.0, height))})")
+    circles = []
+    for zc, v in ((0.0, v0), (height, v1)):
+        circle = w.add(f"CIRCLE('',#{axis((0.0, 0.0, zc))},{_fmt(radius)})")
+        circles.append(w.add(f"EDGE_CURVE('',#{v},#{v},#{circle},.T.)"))
+    vec = w.add(f"VECTOR('',#{w.direction(z)},{_fmt(height)})")
+    line = w.add(f"LINE('',#{w.point((radius, 0.0, 0.0))},#{vec})")
+    seam = w.add(f"EDGE_CURVE('',#{v0},#{v1},#{line},.T.)")
+
+    def face(oriented: list[tuple[int, bool]], surface: int) -> int:
+        oes = [w.add(f"ORIENTED_EDGE('',*,*,#{e},{'.T.' if s else '.F.'})") for e, s in oriented]
+        loop = w.add(f"EDGE_LOOP('',({','.join(f'#{o}' for o in oes)}))")
+        bound = w.add(f"FACE_OUTER_BOUND('',#{loop},.T.)")
+        return w.add(f"ADVANCED_FACE('',(#{bound}),#{surface},.T.)")
+
+    side = w.add(f"CYLINDRICAL_SURFACE('',#{axis((0.0, 0.0, 0.0))},{_fmt(radius)})")
+    faces = [
+        face([(circles[0], False)], w.add(f"PLANE('',#{axis((0.0, 0.0, 0.0), (0, 0, -1))})")),
+        face([(circles[1], True)], w.add(f"PLANE('',#{axis((0.0, 0.0, height))})")),
+        # (u, v) = (angle, height): along the bottom, up the seam, back along the top, down
+        face([(circles[0], True), (seam, True), (circles[1], False), (seam, False)], side),
+    ]
+    shell = w.add(f"CLOSED_SHELL('',({','.join(f'#{f}' for f in faces)}))")
+    return w.add(f"MANIFOLD_SOLID_BREP('{name}',#{shell})")
+
+
+def cylinder_step(name: str, radius: float, height: float) -> str:
+    """STEP text (mm) of a cylinder of ``radius`` on the z axis from z = 0 to ``height``: a
+    curved face, whose tessellation depends on the reader's tolerances."""
+    w = _Writer()
+    return _step_text(w, name, [_cylinder_brep(w, name, radius, height)], "mm")
+
+
+def _step_text(w: _Writer, name: str, breps: list[int], unit: str) -> str:
+    """The whole file: the solids ``breps`` (already in ``w``) as one product's shape."""
     refs: list[int] = []
     for record in UNITS[unit]:
         refs.append(w.add(record.format(*refs)))
