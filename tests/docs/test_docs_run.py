@@ -9,14 +9,13 @@ line states (0 unless a comment says ``exit N``).
 
 They run in-process through :func:`kcdesign.cli.main` (the command's own argument parsing,
 errors and exit statuses; only the interpreter start-up is shared, which saves ~2 s a
-command). Two measures keep the test fast, both stated here rather than hidden:
-
-* A ``design`` whose spec is the same as one already run (compared as the spec with every
-  default written out, :func:`kcdesign.spec.dump_spec`) gets a copy of that output: the README's
-  ``--example wafer-die`` and spec.md's complete example are the same design, checked by
-  ``tests/docs/test_spec_example.py``.
-* ``NOT_RUN`` lists the commands that are not run, each with its reason; the test fails if
-  the list names a command the docs no longer have.
+command). Every command runs, the three ``kcdesign study`` commands of the study guide too (34
+complete design runs on a Dask LocalCluster, the largest share of this test's time). One
+measure keeps the test fast, stated here rather than hidden: a ``design`` whose spec is the
+same as one already run (compared as the spec with every default written out,
+:func:`kcdesign.spec.dump_spec`) gets a copy of that output: the README's ``--example
+wafer-die`` and spec.md's complete example are the same design, checked by
+``tests/docs/test_spec_example.py``.
 """
 
 from __future__ import annotations
@@ -38,20 +37,12 @@ ROOT = _blocks.ROOT
 SAMPLES = ("l-bracket.step", "hex-holder.csv")
 
 
-def _study(runs: int) -> str:
-    return (
-        f"{runs} complete design runs (2-3 s each on 2 cores) on a Dask cluster: half a minute "
-        "or more, and fewer variants would no longer show what the study is for; tests/study "
-        "runs the same code on two-variant studies"
-    )
-
-
-#: command text (after ``kcdesign``) -> why this test does not run it
-NOT_RUN = {
-    "study die.toml --vary part.mass_kg=log:0.01:0.4:6 -o mass-study": _study(6),
+#: the study guide's commands -> the number of variants each runs
+STUDIES = {
+    "study die.toml --vary part.mass_kg=log:0.01:0.4:6 -o mass-study": 6,
     "study die.toml --vary layout.margin=0.01,0.1,0.3 --vary environment.friction=0.5:3:6 "
-    "-o grid": _study(18),
-    "study --example mass-sweep -o mass-sweep": _study(10),
+    "-o grid": 18,
+    "study --example mass-sweep -o mass-sweep": 10,
 }
 
 
@@ -78,7 +69,7 @@ def test_the_docs_have_the_commands_a_reader_types():
     for name in SAMPLES:
         assert f"`{name}`" in index
         assert (ROOT / "src" / "kcdesign" / "examples" / name).is_file()
-    assert set(NOT_RUN) <= set(texts), set(NOT_RUN) - set(texts)
+    assert set(STUDIES) <= set(texts), set(STUDIES) - set(texts)
 
 
 def _design_spec_text(argv: tuple[str, ...], cwd: Path) -> str | None:
@@ -107,10 +98,9 @@ def test_every_documented_command_runs_in_order(tmp_path, monkeypatch, run_cli):
             (tmp_path / block.file_name).write_text(block.text, encoding="utf-8")
         for cmd in cmds:
             text = " ".join(cmd.argv)
-            if text in NOT_RUN:
-                continue
             spec_text = _design_spec_text(cmd.argv, tmp_path)
-            out = tmp_path / _output(cmd.argv) if spec_text else None
+            writes_folder = spec_text is not None or text in STUDIES
+            out = tmp_path / _output(cmd.argv) if writes_folder else None
             if spec_text in designs and cmd.status == 0:
                 # the same design again: its output, not a second run (module docstring)
                 if out.exists():
@@ -128,8 +118,23 @@ def test_every_documented_command_runs_in_order(tmp_path, monkeypatch, run_cli):
                 assert (out / "report.html").is_file()
                 assert (out / "contacts.csv").is_file()
             ran.append(cmd.text)
-    assert len(ran) >= 22
+    assert len(ran) == sum(len(cs) for _, cs in _documented())  # every command, none skipped
     # what the later commands read is what the earlier ones wrote
     assert (tmp_path / "candidates.csv").is_file()
     assert (tmp_path / "hex-candidates.csv").is_file()
     assert (tmp_path / "die-design" / "result.json").is_file()
+    _check_studies(tmp_path)
+
+
+def _check_studies(folder: Path) -> None:
+    """Each documented study wrote one row per variant, each a finished design, and its page."""
+    import csv
+
+    for text, variants in STUDIES.items():
+        out = folder / _output(tuple(text.split()))
+        with open(out / "study.csv", newline="", encoding="utf-8") as f:
+            rows = list(csv.DictReader(f))
+        assert len(rows) == variants, (text, len(rows))
+        assert {r["status"] for r in rows} == {"ok"}, (text, [r["reason"] for r in rows])
+        assert (out / "study.html").is_file()
+        assert (out / "study.parquet").is_file()
