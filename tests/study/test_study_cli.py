@@ -94,8 +94,12 @@ def test_built_in_studies_are_listed_and_each_plans(run_cli):
 
     code, out, _ = run_cli("study", "--list-examples")
     assert code == 0
-    names = out.split()
+    lines = out.splitlines()
+    names = [line.split()[0] for line in lines]  # a line per study: name, title, what varies
     assert names == list_study_examples()
+    assert lines[names.index("mass-sweep")].endswith(
+        "Mass sweep of the case-study die (thesis fig. 18); 10 variants of part.mass_kg"
+    )
     assert {"mass-sweep", "margin-tradeoff", "friction-vacuum", "placement-error"} <= set(names)
     sizes = {}
     for name in names:

@@ -57,6 +57,25 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(func=run)
 
 
+def _example_lines(study_examples) -> str:
+    """One line per built-in study: its name, title and how many variants of which keys."""
+    from kcdesign.study import plan_study
+    from kcdesign.study._pipeline import SPEC_SCHEMA
+    from kcdesign.study.grid import parse_study_table
+
+    names = study_examples.list_study_examples()
+    width = max(map(len, names))
+    lines = []
+    for name in names:
+        base = study_examples.load_study_example(name)
+        varies, zip_ = parse_study_table(base.study, SPEC_SCHEMA, origin=name)
+        n = len(plan_study(base, varies, zip_=zip_).variants)
+        keys = ", ".join(v.key for v in varies)
+        title = base.raw.get("title") or name
+        lines.append(f"{name:<{width}}  {title}; {n} variants of {keys}")
+    return "\n".join(lines)
+
+
 def run(args: argparse.Namespace) -> int:
     from kcdesign.study import Cluster, StudyHooks, plan_study, run_study
     from kcdesign.study import examples as study_examples
@@ -64,8 +83,7 @@ def run(args: argparse.Namespace) -> int:
     from kcdesign.study.grid import parse_study_table, parse_vary
 
     if args.list_examples:
-        for name in study_examples.list_study_examples():
-            print(name)
+        print(_example_lines(study_examples))
         return 0
     if bool(args.spec) == bool(args.example):
         raise InputError(
