@@ -345,7 +345,8 @@ def test_smooth_constraints_of_a_batch_are_those_of_each_point_to_the_last_bit()
         p, n = prob.geometry_batch(z[:, :4])  # the faces' table against FacePath.at
         for k in range(40):
             pk, nk = prob.geometry(z[k, :4])
-            assert np.array_equal(p[k], pk) and np.array_equal(n[k], nk)
+            assert np.array_equal(p[k], pk)
+            assert np.array_equal(n[k], nk)
         for k in range(40):
             prob._last = None
             assert np.array_equal(prob.smooth_constraints(z[k]), rows[k])
