@@ -31,7 +31,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from kcdesign.errors import InputError
+from kcdesign.errors import InputError, require_finite
+from kcdesign.placement.orthant import orthant_probability
 from kcdesign.planar import lines_of_action
 from kcdesign.tolerances import NORMAL_LENGTH_TOL
 
@@ -152,38 +153,33 @@ def linearised_success_probability(
 
     The clearances are linearised about the offset pose, d ≈ d₀ + J e with e ~ N(0,
     diag(σ_xy², σ_xy², σ_θ²)), so d is jointly Gaussian with covariance J Σ Jᵀ; the probability
-    that all three are positive is a trivariate normal orthant probability (Genz's algorithm in
-    scipy). An independent check of the Monte-Carlo of :func:`kcdesign.placement.analyse_placement`
-    (the linearisation error is O(θ² |p|), ~0.1 µm for the case study).
+    that all three are positive is a trivariate normal orthant probability, P(A z + d₀ > 0) with
+    A = J diag(σ) and z ~ N(0, I) (:func:`kcdesign.placement.orthant.orthant_probability`:
+    deterministic, ~1e-13; σ_θ = 0 leaves A of rank two, which it handles). An independent
+    check of the Monte-Carlo of :func:`kcdesign.placement.analyse_placement` (the linearisation
+    error is O(θ² |p|), ~0.1 µm for the case study).
 
-    References
-    ----------
-    .. [1] A. Genz, "Numerical computation of multivariate normal probabilities", J. Comput.
-       Graph. Stat. 1 (1992) 141–149.
+    Raises
+    ------
+    InputError
+        Not four contacts, or a negative or non-finite σ.
     """
-    from scipy.stats import multivariate_normal  # 0.4-0.9 s to import: only where it is used
-
     p = np.asarray(points_xy_m, dtype=float)
     n = np.asarray(normals_xy, dtype=float)
+    if len(p) != 4:
+        raise InputError(
+            f"side contacts: give 4 (three rigid and the nesting contact), got {len(p)}",
+            parameter="points_xy_m",
+        )
     rigid = [k for k in range(len(p)) if k != nesting_index]
     t0 = release_translation(offset_m, n[nesting_index])
     d0 = signed_clearances(p[rigid], n[rigid], t0, offset_rad)
     jac = clearance_jacobian(p[rigid], n[rigid], t0, offset_rad)
-    cov = jac @ np.diag([sigma_xy_m**2, sigma_xy_m**2, sigma_theta_rad**2]) @ jac.T
-    # Genz's algorithm is a randomised quasi-Monte-Carlo: fix its seed so the answer repeats,
-    # and ask for 1e-7 absolute error (the default 1e-5 is coarse beside a 99.7 % target).
-    return float(
-        multivariate_normal.cdf(
-            np.zeros(len(rigid)),
-            mean=-d0,
-            cov=cov,
-            allow_singular=True,
-            abseps=1e-7,
-            releps=1e-7,
-            maxpts=200_000,
-            rng=np.random.default_rng(0),
-        )
-    )
+    sxy = require_finite(sigma_xy_m, "sigma_xy_m", nonnegative=True)
+    sth = require_finite(sigma_theta_rad, "sigma_theta_rad", nonnegative=True)
+    sigma = np.array([sxy, sxy, sth])
+    random = sigma > 0.0  # a zero σ is no random direction: drop its column
+    return orthant_probability(jac[:, random] * sigma[random], d0)
 
 
 def thesis_appendix_g_layout():
