@@ -100,10 +100,10 @@ def bivariate_normal_cdf(h, k, rho, *, sine=None) -> np.ndarray:
 
     Examples
     --------
-    >>> float(bivariate_normal_cdf(0.0, 0.0, 0.5))  # 1/4 + asin(1/2)/(2π) = 1/3
-    0.3333333333333333
+    >>> round(float(bivariate_normal_cdf(0.0, 0.0, 0.5)), 15)  # 1/4 + asin(1/2)/(2π) = 1/3
+    0.333333333333333
     >>> round(float(bivariate_normal_cdf(1.0, -0.5, 0.0)), 12)  # independent: Φ(1) Φ(−0.5)
-    0.260296156087
+    0.259586437172
     """
     h, k, rho = np.broadcast_arrays(*(np.asarray(x, dtype=float) for x in (h, k, rho)))
     s = np.sqrt(np.maximum(1.0 - rho * rho, 0.0)) if sine is None else np.abs(sine)
@@ -169,7 +169,7 @@ def orthant_probability(a, c) -> float:
     correlation ½ at the mean, Sheppard's 1/8 + 3 asin(½)/(4π) = 1/4.
 
     >>> round(orthant_probability(np.eye(3), [0.0, 1.0, -1.0]), 12)
-    0.066942641094
+    0.066741882166
     >>> a = np.array([[1.0, 0.0, 0.0], [0.5, math.sqrt(0.75), 0.0], [0.5, math.sqrt(1 / 12),
     ...     math.sqrt(2 / 3)]])
     >>> round(orthant_probability(a, np.zeros(3)), 12)
@@ -184,7 +184,9 @@ def orthant_probability(a, c) -> float:
             parameter="a",
         )
     if not (np.isfinite(a).all() and np.isfinite(c).all()):
-        raise InputError("orthant probability: coefficients and means must be finite", parameter="a")
+        raise InputError(
+            "orthant probability: coefficients and means must be finite", parameter="a"
+        )
     norm = np.linalg.norm(a, axis=1) if a.shape[1] else np.zeros(a.shape[0])
     certain = norm == 0.0
     if np.any(c[certain] <= 0.0):
@@ -259,11 +261,14 @@ def _trivariate(low: np.ndarray, h: np.ndarray) -> float:
             (-(offset[0] - sign * offset[1]) / dslope, max(sine, DEGENERATE_SINE) / abs(dslope))
         )
     edges = np.unique(np.clip([lo, hi, *_graded(features, hi - lo)], lo, hi))
+
     def integrand(u: np.ndarray) -> np.ndarray:
         x = offset[0] + slope[0] * u
         y = offset[1] + slope[1] * u
-        return np.exp(-0.5 * u * u) / math.sqrt(2.0 * math.pi) * bivariate_normal_cdf(
-            x, y, rho, sine=sine
+        return (
+            np.exp(-0.5 * u * u)
+            / math.sqrt(2.0 * math.pi)
+            * bivariate_normal_cdf(x, y, rho, sine=sine)
         )
 
     return float(np.clip(_integrate(integrand, edges), 0.0, 1.0))
