@@ -226,6 +226,28 @@ def test_invariant_under_row_order_and_rotation(seed, perm):
     assert orthant_probability(7.0 * a, 7.0 * c) == pytest.approx(p, abs=TOL)
 
 
+def test_every_conditioning_order_agrees_on_near_singular_rows():
+    """The module conditions on one row; each choice is a different integrand (steps where a
+    row is nearly parallel to the first, kinks where the other two are), the same integral.
+    Rows nearly parallel (sine 1e-3 … 1e-11) or nearly coplanar: 1e-12, and no runaway
+    splitting (a near-parallel pair once split panels without end, round-off-bound)."""
+    from kcdesign.placement.orthant import _lower_factor, _trivariate
+
+    rng = np.random.default_rng(5)
+    for i in range(30):
+        a, c = rng.normal(size=(3, 3)), 2.0 * rng.normal(size=3)
+        if i % 2:
+            a[1] = rng.choice([-1.0, 1.0]) * a[0] + 10 ** -rng.uniform(3, 11) * a[1]
+        else:
+            a[2] = rng.normal() * a[0] + rng.normal() * a[1] + 10 ** -rng.uniform(2, 11) * a[2]
+        unit = a / np.linalg.norm(a, axis=1)[:, None]
+        h = c / np.linalg.norm(a, axis=1)
+        orders = ([0, 1, 2], [1, 0, 2], [2, 0, 1])
+        values = [_trivariate(_lower_factor(unit[o]), h[o]) for o in orders]
+        assert max(values) - min(values) < TOL, (i, values)
+        assert orthant_probability(a, c) == pytest.approx(values[0], abs=TOL)
+
+
 @pytest.mark.parametrize(
     ("a", "c", "match"),
     [

@@ -67,6 +67,15 @@ _GAUSS_POINTS = 16
 #: Bisection levels before the quadrature gives up (a panel 2⁻⁶⁰ of the range is below round-off).
 _MAX_LEVELS = 60
 
+#: Panels still to split at which it gives up (a smooth panel set needs tens; each costs 32 points).
+_MAX_PANELS = 4096
+
+#: A panel whose halves agree to this fraction of their size is as good as round-off allows.
+_ROUNDOFF = 64 * np.finfo(float).eps
+
+#: The integrand's round-off per unit of its arguments' amplification: a few eps times φ(0)².
+_NOISE = 8 * np.finfo(float).eps / (2.0 * math.pi)
+
 
 @functools.cache
 def _gauss_legendre() -> tuple[np.ndarray, np.ndarray]:
@@ -271,7 +280,11 @@ def _trivariate(low: np.ndarray, h: np.ndarray) -> float:
             * bivariate_normal_cdf(x, y, rho, sine=sine)
         )
 
-    return float(np.clip(_integrate(integrand, edges), 0.0, 1.0))
+    # round-off of the integrand per unit u: an argument's error eps |slope| |u|, and near the kink
+    # (x − y)'s divided by the sine; times the densities (≤ φ(0) each)
+    gain = float(np.max(np.abs(slope))) * max(abs(lo), abs(hi))
+    noise = _NOISE * (1.0 + gain / max(min(sine, 1.0), DEGENERATE_SINE))
+    return float(np.clip(_integrate(integrand, edges, noise=noise), 0.0, 1.0))
 
 
 def _graded(features, span: float) -> list[float]:
@@ -285,12 +298,16 @@ def _graded(features, span: float) -> list[float]:
     return out
 
 
-def _integrate(f, edges: np.ndarray) -> float:
+def _integrate(f, edges: np.ndarray, *, noise: float = 0.0) -> float:
     """∫ f over [edges[0], edges[-1]]: adaptive bisection of Gauss–Legendre panels (vectorised).
 
     Each panel's estimate is compared with the sum over its two halves; a panel is kept when
     they agree to its share of :data:`QUADRATURE_TOL` (the halves' sum is kept, and is far more
-    accurate than the difference for an integrand that is smooth on the panel).
+    accurate than the difference for an integrand that is smooth on the panel), or to what
+    round-off allows: ``noise`` (the integrand's absolute round-off) times its width, or
+    :data:`_ROUNDOFF` of its value. A steep step (a near-parallel pair of rows: |b| = 1e-6
+    turns u's last bit into 1e-10 of Φ) cannot be resolved below that, and splitting it further
+    only multiplies panels.
     """
     nodes, weights = _gauss_legendre()
 
@@ -311,13 +328,19 @@ def _integrate(f, edges: np.ndarray) -> float:
         m = 0.5 * (a + b)
         halves = rule(np.concatenate([a, m]), np.concatenate([m, b]))
         left, right = halves[: len(a)], halves[len(a) :]
-        done = np.abs(left + right - whole) <= QUADRATURE_TOL * (b - a) / span
+        # its share of the tolerance, or round-off (a share of 1e-13 on a 1e-9 wide panel is
+        # below what the integrand's own last bits allow: it would split forever)
+        floor = _ROUNDOFF * (np.abs(left) + np.abs(right)) + noise * (b - a)
+        done = np.abs(left + right - whole) <= np.maximum(QUADRATURE_TOL * (b - a) / span, floor)
         total += float(np.sum((left + right)[done]))
         if done.all():
             return total
         a, m, b = a[~done], m[~done], b[~done]
         a, b = np.concatenate([a, m]), np.concatenate([m, b])
         whole = np.concatenate([left[~done], right[~done]])
+        if len(a) > _MAX_PANELS:
+            break
     raise RuntimeError(  # pragma: no cover - a bounded integrand converges long before
-        f"orthant probability: the quadrature did not converge in {_MAX_LEVELS} bisections"
+        f"orthant probability: the quadrature did not converge ({len(a)} panels left to split "
+        f"after {_MAX_LEVELS} bisections at most); please report the inputs"
     )
