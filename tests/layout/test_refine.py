@@ -403,3 +403,26 @@ def test_forward_steps_turn_at_a_bound_and_scale_with_large_values():
     # inside: +h; at the upper bound: −h; a fixed variable: 0 (no room either way); where
     # z + h rounds to z: h·|z|; at the lower bound 0 of t: +h
     assert _forward_steps(z, lower, upper).tolist() == [h, -h, 0.0, h * 1e10, h]
+
+
+def _spread_scorer(points, normals, nesting):
+    """A stand-in accuracy score that grows as the contacts move out from the centre (1/m)."""
+    return np.linalg.norm(np.asarray(points)[..., :2], axis=-1).sum(axis=-1)
+
+
+def test_refine_search_keeps_the_rotation_bound_of_the_search():
+    """With ``max_rotation_rad_per_m``, no refined start may leave the bound the search kept
+    (refine_search passed no scorer on, and the contacts ran out to the corners)."""
+    pts, nrm = square(4)
+    free = find_layout(pts, nrm, sensitivity=_spread_scorer)
+    j = list(free.best.indices).index(free.best.nesting_index)
+    bound = float(_spread_scorer(free.best.points_m, free.best.normals, j)) * (1 + 1e-9)
+    result = find_layout(
+        pts, nrm, LayoutOptions(max_rotation_rad_per_m=bound), sensitivity=_spread_scorer
+    )
+    paths = square_paths(HALF, edge_clearance_m=CLEARANCE)
+    unbounded = refine_search(result, paths, step_m=3.6e-3)
+    assert _spread_scorer(unbounded.refined.points_m, None, None) > bound  # it would move out
+    r = refine_search(result, paths, step_m=3.6e-3, sensitivity=_spread_scorer)
+    assert _spread_scorer(r.refined.points_m, None, None) <= bound
+    assert r.refined.min_restoring_moment_m >= result.best.min_restoring_moment_m

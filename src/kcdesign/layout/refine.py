@@ -799,6 +799,9 @@ def refine_search(
         As for :func:`refine_layout`.
     starts : int, optional
         How many sets to start from (default :data:`REFINE_STARTS`).
+    sensitivity : callable, optional
+        As for :func:`refine_layout`: with the search's ``max_rotation_rad_per_m`` every
+        refined start stays within that bound.
 
     Returns
     -------
@@ -814,7 +817,7 @@ def refine_search(
     best_active = None
     evaluations = 0
     for lay in pool:
-        r, active = _refine_pending(lay, paths, result.options, body, mesh, step_m, None)
+        r, active = _refine_pending(lay, paths, result.options, body, mesh, step_m, sensitivity)
         evaluations += r.evaluations
         if (
             best is None
