@@ -817,7 +817,13 @@ def evaluate_quadruples_numpy(
     q : (m,) float, m — the smallest restoring moment (0 when there is no ICR)
     force_closed : (m,) bool
     eps : (m,) float — ε (0 when not force closed)
+
+    One quadruple (the refinement's every evaluation) takes :func:`_evaluate_one`: the same
+    operations in the same order on Python floats, so the same bits, ~20× faster than the arrays
+    for m = 1 (tests/layout/test_single_set.py checks the equality on random sets).
     """
+    if idx.shape[0] == 1 and parallel_sin > 0:
+        return _evaluate_one(px, py, fx, fy, wz, idx[0], parallel_sin, interior_tol)
     P = np.stack([px[idx], py[idx]], axis=-1)  # (m, 4, 2)
     F = np.stack([fx[idx], fy[idx]], axis=-1)
     W = np.stack([fx[idx], fy[idx], wz[idx]], axis=-1)  # (m, 4, 3)
@@ -845,7 +851,10 @@ def evaluate_quadruples_numpy(
     heights = []
     for i in range(4):
         a, b, c = (W[:, t] for t in range(4) if t != i)
-        det = np.einsum("ij,ij->i", a, np.cross(b, c))
+        bc = np.cross(b, c)
+        # a · (b × c) summed as numpy's einsum("ij,ij->i") sums three terms here (SIMD lanes
+        # 0 + 2, then 1), written out so that _evaluate_one can repeat it on any build
+        det = (a[:, 0] * bc[:, 0] + a[:, 2] * bc[:, 2]) + a[:, 1] * bc[:, 1]
         area = np.linalg.norm(np.cross(b - a, c - a), axis=1)
         heights.append(np.divide(np.abs(det), area, out=np.zeros_like(det), where=area > 0))
         signed.append((-1) ** i * det)
@@ -853,6 +862,64 @@ def evaluate_quadruples_numpy(
     eps = np.min(np.stack(heights, axis=1), axis=1)
     closed = (np.all(S > 0, axis=1) | np.all(S < 0, axis=1)) & (eps > interior_tol)
     return q, closed, np.where(closed, eps, 0.0)
+
+
+def _evaluate_one(px, py, fx, fy, wz, ids, parallel_sin, interior_tol):
+    """:func:`evaluate_quadruples_numpy` for one quadruple, on Python floats.
+
+    Every product, difference, sum, abs, sqrt and division is the vectorised path's, in its
+    order (cross products and norms written out as numpy computes them for 3-vectors), and
+    NaN propagates through the minima as np.minimum / np.min propagate it: bit-identical
+    results. Needs ``parallel_sin > 0`` (a pair passing the test has a non-zero cross product,
+    so no division by zero).
+    """
+    ids = [int(t) for t in ids]
+    x = [float(px[t]) for t in ids]
+    y = [float(py[t]) for t in ids]
+    u = [float(fx[t]) for t in ids]
+    v = [float(fy[t]) for t in ids]
+    z = [float(wz[t]) for t in ids]
+    q = math.inf
+    for i, j, k, m4 in _PAIR_ORDER:
+        cr = u[i] * v[j] - v[i] * u[j]
+        if not abs(cr) >= parallel_sin:
+            continue
+        s = ((x[j] - x[i]) * v[j] - (y[j] - y[i]) * u[j]) / cr
+        cx, cy = x[i] + s * u[i], y[i] + s * v[i]
+        m = 0.0
+        for t in (k, m4):
+            m += abs((x[t] - cx) * v[t] - (y[t] - cy) * u[t])
+        if q == q and (m != m or m < q):  # np.minimum: NaN wins
+            q = m
+    if math.isinf(q):
+        q = 0.0
+    same_sign = [True, True]  # all signed volumes > 0, all < 0
+    eps = math.inf
+    for i in range(4):
+        a, b, c = ((u[t], v[t], z[t]) for t in range(4) if t != i)
+        bc0 = b[1] * c[2] - b[2] * c[1]
+        bc1 = b[2] * c[0] - b[0] * c[2]
+        bc2 = b[0] * c[1] - b[1] * c[0]
+        det = (a[0] * bc0 + a[2] * bc2) + a[1] * bc1
+        e0, e1, e2 = b[0] - a[0], b[1] - a[1], b[2] - a[2]
+        g0, g1, g2 = c[0] - a[0], c[1] - a[1], c[2] - a[2]
+        n0 = e1 * g2 - e2 * g1
+        n1 = e2 * g0 - e0 * g2
+        n2 = e0 * g1 - e1 * g0
+        area = math.sqrt((n0 * n0 + n1 * n1) + n2 * n2)
+        height = abs(det) / area if area > 0 else 0.0
+        if eps == eps and (height != height or height < eps):  # np.min: NaN wins
+            eps = height
+        signed = -det if i % 2 else det
+        same_sign[0] = same_sign[0] and signed > 0
+        same_sign[1] = same_sign[1] and signed < 0
+    closed = (same_sign[0] or same_sign[1]) and eps > interior_tol
+    return np.array([q]), np.array([closed]), np.array([eps if closed else 0.0])
+
+
+#: The pairs (i, j) of the four lines of action and the other two (k, m), in the order the
+#: vectorised path takes them.
+_PAIR_ORDER = ((0, 1, 2, 3), (0, 2, 1, 3), (0, 3, 1, 2), (1, 2, 0, 3), (1, 3, 0, 2), (2, 3, 0, 1))
 
 
 def rotations_numpy(
