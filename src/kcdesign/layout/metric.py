@@ -39,19 +39,31 @@ DEFAULT_TORQUE_LENGTH_M = TORQUE_LENGTH_M
 
 def facet_distance(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> float:
     """Distance from the origin to the plane through three wrenches (0 if they are collinear)."""
-    # np.cross written out (the same products and differences, so the same bits; np.cross on
-    # 3-vectors cost half of evaluate_quadruple)
-    a0, a1, a2 = np.asarray(a, dtype=float).tolist()
-    b0, b1, b2 = np.asarray(b, dtype=float).tolist()
-    c0, c1, c2 = np.asarray(c, dtype=float).tolist()
+    return _facet_distance(
+        np.asarray(a, dtype=float).tolist(),
+        np.asarray(b, dtype=float).tolist(),
+        np.asarray(c, dtype=float).tolist(),
+    )
+
+
+def _facet_distance(a, b, c) -> float:
+    """:func:`facet_distance` of three 3-sequences of floats.
+
+    np.cross and np.linalg.norm / np.dot written out: the same products and differences, and
+    the sums in numpy's order for 3-vectors (x0 x0 + x1 x1, then + x2 x2), so the same bits;
+    on arrays these calls cost most of :func:`evaluate_quadruple`.
+    """
+    a0, a1, a2 = a
+    b0, b1, b2 = b
+    c0, c1, c2 = c
     u0, u1, u2 = b0 - a0, b1 - a1, b2 - a2
     v0, v1, v2 = c0 - a0, c1 - a1, c2 - a2
-    normal = np.array([u1 * v2 - u2 * v1, u2 * v0 - u0 * v2, u0 * v1 - u1 * v0])
-    area2 = float(np.linalg.norm(normal))
+    n0, n1, n2 = u1 * v2 - u2 * v1, u2 * v0 - u0 * v2, u0 * v1 - u1 * v0
+    area2 = math.sqrt((n0 * n0 + n1 * n1) + n2 * n2)
     if area2 == 0.0:
         return 0.0
-    bc = np.array([b1 * c2 - b2 * c1, b2 * c0 - b0 * c2, b0 * c1 - b1 * c0])
-    return abs(float(np.dot(np.asarray(a, dtype=float), bc))) / area2
+    bc0, bc1, bc2 = b1 * c2 - b2 * c1, b2 * c0 - b0 * c2, b0 * c1 - b1 * c0
+    return abs((a0 * bc0 + a1 * bc1) + a2 * bc2) / area2
 
 
 @dataclass(frozen=True)
@@ -123,27 +135,28 @@ def evaluate_quadruple(
     """
     p = np.asarray(points_xy, dtype=float)
     f = np.asarray(forces_xy, dtype=float)
+    # Python floats, one contact at a time: the arithmetic of the arrays, without their
+    # per-call cost (this runs once per evaluation of the refinement)
+    px, py = p[:, 0].tolist(), p[:, 1].tolist()
+    fx, fy = f[:, 0].tolist(), f[:, 1].tolist()
     icrs = _distinct_icrs(p, f)
-    moments = np.array(
-        [
-            sum(abs((p[k, 0] - c[0]) * f[k, 1] - (p[k, 1] - c[1]) * f[k, 0]) for k in range(4))
-            for c in icrs
-        ]
-    )
+    moments = []
+    for cx, cy in icrs:
+        m = 0.0
+        for k in range(4):
+            m += abs((px[k] - cx) * fy[k] - (py[k] - cy) * fx[k])
+        moments.append(m)
+    moments = np.array(moments)
     q = float(moments.min()) if moments.size else 0.0
 
     w = planar_wrenches(p, f, torque_length_m)
     # Barycentric coordinates of the origin in the tetrahedron w0..w3: λ_i ∝ the signed volume
-    # with w_i replaced by the origin.
-    signed = np.array(
-        [
-            (-1) ** i * np.linalg.det(np.delete(w, i, axis=0))
-            for i in range(4)  # det of the other three, alternating sign
-        ]
-    )
+    # with w_i replaced by the origin, (−1)^i det of the other three
+    signed = np.linalg.det(w[_OTHERS]) * _ALTERNATE
     total = signed.sum()
     bary = signed / total if total != 0.0 else np.zeros(4)
-    facets = [facet_distance(*np.delete(w, i, axis=0)) for i in range(4)]
+    rows = w.tolist()
+    facets = [_facet_distance(*(rows[t] for t in _OTHERS_LIST[i])) for i in range(4)]
     eps = min(facets)
     closed = bool(np.all(signed > 0) or np.all(signed < 0)) and eps > HULL_INTERIOR_TOL
     return QuadrupleMetric(
@@ -156,21 +169,31 @@ def evaluate_quadruple(
     )
 
 
-def _distinct_icrs(p: np.ndarray, f: np.ndarray) -> list[np.ndarray]:
+#: The three others of each of the four (the facet opposite wrench i), and the sign (−1)^i.
+_OTHERS_LIST = tuple(tuple(t for t in range(4) if t != i) for i in range(4))
+_OTHERS = np.array(_OTHERS_LIST)
+_ALTERNATE = np.array([1.0, -1.0, 1.0, -1.0])
+
+
+def _distinct_icrs(p: np.ndarray, f: np.ndarray) -> list[tuple[float, float]]:
     """The pairwise intersections of the four lines of action (S11's ICRs): none for a parallel
     pair, and one of those closer than ICR_MERGE_RTOL of the part size."""
     scale = max(float(np.max(np.abs(p))), 1e-300)
-    icrs: list[np.ndarray] = []
+    merge = ICR_MERGE_RTOL * scale
+    px, py = p[:, 0].tolist(), p[:, 1].tolist()
+    fx, fy = f[:, 0].tolist(), f[:, 1].tolist()
+    icrs: list[tuple[float, float]] = []
     for i in range(4):
         for j in range(i + 1, 4):
-            cross = f[i, 0] * f[j, 1] - f[i, 1] * f[j, 0]
+            cross = fx[i] * fy[j] - fy[i] * fx[j]
             if abs(cross) < PARALLEL_SIN:
                 continue  # parallel lines of action: no instantaneous centre
-            d = p[j] - p[i]
-            s = (d[0] * f[j, 1] - d[1] * f[j, 0]) / cross
-            c = p[i] + s * f[i]
-            if all(np.linalg.norm(c - e) > ICR_MERGE_RTOL * scale for e in icrs):
-                icrs.append(c)
+            s = ((px[j] - px[i]) * fy[j] - (py[j] - py[i]) * fx[j]) / cross
+            cx, cy = px[i] + s * fx[i], py[i] + s * fy[i]
+            # |c − e| as np.linalg.norm takes it (sqrt of the sum of squares)
+            if all(math.sqrt((cx - ex) * (cx - ex) + (cy - ey) * (cy - ey)) > merge
+                   for ex, ey in icrs):  # fmt: skip
+                icrs.append((cx, cy))
     return icrs
 
 
