@@ -247,6 +247,57 @@ def all_nesting_margins(
     return out
 
 
+#: The three rigid contacts of each nesting choice j (the four without j, in order).
+_OTHERS = np.array([[k for k in range(4) if k != j] for j in range(4)])
+#: The pairs of rows whose bisectors are candidates (np.triu_indices(3, 1)).
+_PAIR_I, _PAIR_M = np.triu_indices(3, 1)
+_ENDS = np.broadcast_to(np.array([-0.5, 0.5]) * np.pi, (4, 2))
+_FOUR = np.arange(4)
+
+
+def nesting_margins_one(points_xy_m, forces_xy, *, zero_rows: str = "block") -> np.ndarray:
+    """:func:`all_nesting_margins` of one set, its four choices in one pass of small arrays.
+
+    The same elementwise operations as :func:`release_rows` and :func:`release_margins` (so
+    the same bits: tests/layout/test_single_set.py), without their general-shape machinery
+    (index tables, take_along_axis, the offset direction), which costs ~50× the arithmetic on
+    one set; the refinement checks one set per evaluation.
+
+    Parameters
+    ----------
+    points_xy_m, forces_xy : (4, 2) float
+        As :func:`release_rows`, one set; L is the set's size.
+    zero_rows : {"block", "ignore"}
+        As :func:`release_margins`.
+
+    Returns
+    -------
+    (4,) float
+    """
+    p = np.asarray(points_xy_m, dtype=float)
+    f = np.asarray(forces_xy, dtype=float)
+    pk, fk = p[_OTHERS], f[_OTHERS]  # (4, 3, 2): the rigid contacts of each choice
+    shift = np.sum(fk * -f[:, None, :], axis=-1)  # f_k · n_j, n_j = −f_j
+    length = np.maximum(np.max(np.linalg.norm(p, axis=-1)), 1e-300)
+    turn = (pk[..., 0] * fk[..., 1] - pk[..., 1] * fk[..., 0]) / length
+    a = np.stack([shift, turn], axis=-1)  # (4, 3, 2): the rows of each choice
+    size = np.linalg.norm(a, axis=-1)  # (4, 3)
+    longest = np.max(size, axis=-1)
+    small = size <= ZERO_ROW_RTOL * longest[:, None]
+    zero = longest == 0
+    if zero_rows == "ignore":
+        a = np.where(small[..., None], a[_FOUR, np.argmax(size, axis=-1)][:, None, :], a)
+    else:
+        zero |= np.any(small, axis=-1)
+    phi = np.arctan2(a[..., 1], a[..., 0])  # (4, 3)
+    mid = 0.5 * (phi[:, _PAIR_I] + phi[:, _PAIR_M])
+    psi = np.concatenate([phi, mid, mid + np.pi, _ENDS], axis=-1)  # (4, 11) candidates
+    score = np.min(np.cos(psi[..., :, None] - phi[..., None, :]), axis=-1)
+    score = np.where(np.cos(psi) >= -1e-12, score, -np.inf)  # δ ≥ 0
+    margin = score[_FOUR, np.argmax(score, axis=-1)]
+    return np.where(zero, -1.0, margin)
+
+
 def choose_releasable_nesting(
     preferred: int, margins: Any, largest_reaction: Any, min_margin: float = RELEASE_MARGIN_TOL
 ) -> int | None:
@@ -320,7 +371,7 @@ def choose_nesting(
     fxy = np.asarray(forces_xy, dtype=float)
     nesting_force_n = float(options.nesting_force_n)
     nest = nesting_reactions(barycentric, nesting_force_n, pxy)
-    margins = all_nesting_margins(pxy[None], fxy[None], zero_rows=zero_rows)[0]
+    margins = nesting_margins_one(pxy, fxy, zero_rows=zero_rows)
     least = release_min_margin(options)
     if least is None:  # the rule is off: S14's choice
         k = nest.nesting_position
