@@ -149,16 +149,24 @@ def evaluate_quadruple(
     moments = np.array(moments)
     q = float(moments.min()) if moments.size else 0.0
 
-    w = planar_wrenches(p, f, torque_length_m)
+    if not torque_length_m > 0:
+        raise InputError(
+            f"torque_length_m must be positive, got {torque_length_m}", parameter="torque_length_m"
+        )
+    # the planar wrenches (planar_wrenches' arithmetic), and the facet opposite each
+    rows = [(fx[k], fy[k], (px[k] * fy[k] - py[k] * fx[k]) / torque_length_m) for k in range(4)]
+    facets_w = [[rows[t] for t in others] for others in _OTHERS_LIST]
     # Barycentric coordinates of the origin in the tetrahedron w0..w3: λ_i ∝ the signed volume
     # with w_i replaced by the origin, (−1)^i det of the other three
-    signed = np.linalg.det(w[_OTHERS]) * _ALTERNATE
+    signed = np.linalg.det(np.array(facets_w)) * _ALTERNATE
     total = signed.sum()
     bary = signed / total if total != 0.0 else np.zeros(4)
-    rows = w.tolist()
-    facets = [_facet_distance(*(rows[t] for t in _OTHERS_LIST[i])) for i in range(4)]
+    facets = [_facet_distance(*tri) for tri in facets_w]
     eps = min(facets)
-    closed = bool(np.all(signed > 0) or np.all(signed < 0)) and eps > HULL_INTERIOR_TOL
+    volumes = signed.tolist()
+    closed = (all(v > 0 for v in volumes) or all(v < 0 for v in volumes)) and (
+        eps > HULL_INTERIOR_TOL
+    )
     return QuadrupleMetric(
         icrs_m=np.array(icrs).reshape(-1, 2),
         moments_m=moments,
@@ -171,14 +179,15 @@ def evaluate_quadruple(
 
 #: The three others of each of the four (the facet opposite wrench i), and the sign (−1)^i.
 _OTHERS_LIST = tuple(tuple(t for t in range(4) if t != i) for i in range(4))
-_OTHERS = np.array(_OTHERS_LIST)
 _ALTERNATE = np.array([1.0, -1.0, 1.0, -1.0])
 
 
 def _distinct_icrs(p: np.ndarray, f: np.ndarray) -> list[tuple[float, float]]:
     """The pairwise intersections of the four lines of action (S11's ICRs): none for a parallel
     pair, and one of those closer than ICR_MERGE_RTOL of the part size."""
-    scale = max(float(np.max(np.abs(p))), 1e-300)
+    sizes = [abs(v) for v in p.ravel().tolist()]
+    top = math.nan if any(v != v for v in sizes) else max(sizes)  # np.max: NaN wins
+    scale = max(top, 1e-300)
     merge = ICR_MERGE_RTOL * scale
     px, py = p[:, 0].tolist(), p[:, 1].tolist()
     fx, fy = f[:, 0].tolist(), f[:, 1].tolist()
@@ -254,19 +263,25 @@ def nesting_reactions(
         When the barycentric coordinates are not all positive (not force closed).
     """
     beta = np.asarray(barycentric, dtype=float)
-    if not np.all(beta > 0):
+    b = beta.tolist()  # Python floats: the same arithmetic, without numpy's per-call cost
+    if not all(v > 0 for v in b):
         raise InputError("the contacts are not in force closure, so no contact can nest (S14)")
-    largest = nesting_force_n * beta.max() / beta
-    j = int(np.argmin(largest))
+    top = nesting_force_n * max(b)
+    largest = [top / v for v in b]
+    # np.argmin: the first NaN, else the first smallest
+    j = next((k for k, v in enumerate(largest) if v != v), None)
+    if j is None:
+        j = min(range(len(b)), key=largest.__getitem__)
     if points_xy is not None:
-        pts = np.asarray(points_xy, dtype=float)[:, :2]
-        tied = np.flatnonzero(beta >= beta[j] * (1 - NESTING_TIE_RTOL))
+        floor = b[j] * (1 - NESTING_TIE_RTOL)
+        tied = np.array([k for k, v in enumerate(b) if v >= floor])
         if tied.size > 1:
+            pts = np.asarray(points_xy, dtype=float)[:, :2]
             scale = max(float(np.abs(pts).max()), 1e-300) * NESTING_TIE_RTOL
             key = np.round((pts[tied, 0] + pts[tied, 1]) / scale), np.round(pts[tied, 0] / scale)
             j = int(tied[np.lexsort((-key[1], -key[0]))[0]])
     return NestingReactions(
-        nesting_position=j, forces_n=nesting_force_n * beta / beta[j], candidates=largest
+        nesting_position=j, forces_n=nesting_force_n * beta / beta[j], candidates=np.array(largest)
     )
 
 

@@ -38,6 +38,7 @@ False
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Any
 
@@ -253,6 +254,7 @@ _OTHERS = np.array([[k for k in range(4) if k != j] for j in range(4)])
 _PAIR_I, _PAIR_M = np.triu_indices(3, 1)
 _ENDS = np.broadcast_to(np.array([-0.5, 0.5]) * np.pi, (4, 2))
 _FOUR = np.arange(4)
+_ROW_J = _FOUR[:, None]
 
 
 def nesting_margins_one(points_xy_m, forces_xy, *, zero_rows: str = "block") -> np.ndarray:
@@ -274,28 +276,35 @@ def nesting_margins_one(points_xy_m, forces_xy, *, zero_rows: str = "block") -> 
     -------
     (4,) float
     """
+    # ufuncs and their reduce directly (np.sum, np.max, np.linalg.norm(axis=-1) are these
+    # reductions behind Python wrappers); f_k · n_j and (p_k × f_k)_z / L of all sixteen pairs
+    # first, then the three rigid rows of each choice picked out
     p = np.asarray(points_xy_m, dtype=float)
     f = np.asarray(forces_xy, dtype=float)
-    pk, fk = p[_OTHERS], f[_OTHERS]  # (4, 3, 2): the rigid contacts of each choice
-    shift = np.sum(fk * -f[:, None, :], axis=-1)  # f_k · n_j, n_j = −f_j
-    length = np.maximum(np.max(np.linalg.norm(p, axis=-1)), 1e-300)
-    turn = (pk[..., 0] * fk[..., 1] - pk[..., 1] * fk[..., 0]) / length
-    a = np.stack([shift, turn], axis=-1)  # (4, 3, 2): the rows of each choice
-    size = np.linalg.norm(a, axis=-1)  # (4, 3)
-    longest = np.max(size, axis=-1)
+    table = np.empty((4, 4, 2))
+    np.add.reduce(f[None, :, :] * -f[:, None, :], axis=-1, out=table[..., 0])  # [j, k]
+    length = np.maximum(np.maximum.reduce(np.sqrt(np.add.reduce(p * p, axis=-1))), 1e-300)
+    table[..., 1] = (p[:, 0] * f[:, 1] - p[:, 1] * f[:, 0]) / length
+    a = table[_ROW_J, _OTHERS]  # (4, 3, 2): the rows of each choice
+    size = np.sqrt(np.add.reduce(a * a, axis=-1))  # (4, 3)
+    longest = np.maximum.reduce(size, axis=-1)
     small = size <= ZERO_ROW_RTOL * longest[:, None]
     zero = longest == 0
     if zero_rows == "ignore":
         a = np.where(small[..., None], a[_FOUR, np.argmax(size, axis=-1)][:, None, :], a)
     else:
-        zero |= np.any(small, axis=-1)
+        zero |= np.logical_or.reduce(small, axis=-1)
     phi = np.arctan2(a[..., 1], a[..., 0])  # (4, 3)
-    mid = 0.5 * (phi[:, _PAIR_I] + phi[:, _PAIR_M])
-    psi = np.concatenate([phi, mid, mid + np.pi, _ENDS], axis=-1)  # (4, 11) candidates
-    score = np.min(np.cos(psi[..., :, None] - phi[..., None, :]), axis=-1)
-    score = np.where(np.cos(psi) >= -1e-12, score, -np.inf)  # δ ≥ 0
+    psi = np.empty((4, 11))  # candidates: the rows, the bisectors and their opposites, the ends
+    psi[:, :3] = phi
+    np.multiply(0.5, phi[:, _PAIR_I] + phi[:, _PAIR_M], out=psi[:, 3:6])
+    np.add(psi[:, 3:6], np.pi, out=psi[:, 6:9])
+    psi[:, 9:] = _ENDS
+    score = np.minimum.reduce(np.cos(psi[..., :, None] - phi[..., None, :]), axis=-1)
+    score[~(np.cos(psi) >= -1e-12)] = -np.inf  # δ ≥ 0 only (NaN: not allowed, as there)
     margin = score[_FOUR, np.argmax(score, axis=-1)]
-    return np.where(zero, -1.0, margin)
+    margin[zero] = -1.0
+    return margin
 
 
 def choose_releasable_nesting(
@@ -318,13 +327,23 @@ def choose_releasable_nesting(
     min_margin : float
         Releasable means a margin above this.
     """
-    ok = np.asarray(margins, dtype=float) > max(min_margin, RELEASE_MARGIN_TOL)
+    least = max(min_margin, RELEASE_MARGIN_TOL)
+    ok = [m > least for m in np.asarray(margins, dtype=float).tolist()]
     if ok[preferred]:
         return int(preferred)
-    if not ok.any():
+    if not any(ok):
         return None
-    cost = np.where(ok, np.asarray(largest_reaction, dtype=float), np.inf)
-    return int(np.argmin(cost))
+    largest = np.asarray(largest_reaction, dtype=float).tolist()
+    cost = [r if good else math.inf for r, good in zip(largest, ok)]
+    return _first_smallest(cost)
+
+
+def _first_smallest(values: list[float]) -> int:
+    """np.argmin of a list: the first smallest, or the first NaN."""
+    for k, v in enumerate(values):
+        if v != v:
+            return k
+    return min(range(len(values)), key=values.__getitem__)
 
 
 @dataclass(frozen=True)
