@@ -65,7 +65,8 @@ def test_kernel_single_quadruple_equals_the_vectorised_rows(sets):
     idx = np.concatenate([idx, np.array([rng.choice(len(P), 4, replace=False) for _ in idx])])
     args = (PARALLEL_SIN, HULL_INTERIOR_TOL)
     q, closed, eps = evaluate_quadruples_numpy(px, py, fx, fy, wz, idx, *args)
-    assert 0.1 < closed.mean() < 0.9 and (q == 0).any()  # both verdicts and parallel-only sets
+    assert 0.1 < closed.mean() < 0.9  # both verdicts
+    assert (q == 0).any()  # and sets of parallel lines only
     for r in range(idx.shape[0]):
         one = evaluate_quadruples_numpy(px, py, fx, fy, wz, idx[r : r + 1], *args)
         assert [a.dtype for a in one] == [q.dtype, closed.dtype, eps.dtype]
@@ -79,7 +80,8 @@ def test_kernel_single_quadruple_propagates_nan_as_the_arrays_do():
     one = evaluate_quadruples_numpy(px, py, fx, fy, wz, np.arange(4)[None], 0.01, 1e-12)
     two = evaluate_quadruples_numpy(px, py, fx, fy, wz, np.tile(np.arange(4), (2, 1)), 0.01, 1e-12)
     np.testing.assert_array_equal(np.concatenate(one), np.concatenate([a[:1] for a in two]))
-    assert np.isnan(one[0][0]) and not one[1][0]
+    assert np.isnan(one[0][0])
+    assert not one[1][0]
 
 
 @pytest.mark.parametrize("zero_rows", ["block", "ignore"])
@@ -88,7 +90,8 @@ def test_nesting_margins_one_equals_all_nesting_margins(sets, zero_rows):
     F = np.array([f for _, f in sets])
     general = all_nesting_margins(P, F, zero_rows=zero_rows)
     fast = np.array([nesting_margins_one(p, f, zero_rows=zero_rows) for p, f in sets])
-    assert (general > 0.06).any() and (general < 0).any()  # releasable and not
+    assert (general > 0.06).any()  # releasable choices
+    assert (general < 0).any()  # and not
     if zero_rows == "block":  # and choices blocked by a zero row (a mid-face contact)
         assert (general == -1).any()
     np.testing.assert_array_equal(fast, general)

@@ -339,7 +339,7 @@ def choose_releasable_nesting(
     if not any(ok):
         return None
     largest = np.asarray(largest_reaction, dtype=float).tolist()
-    cost = [r if good else math.inf for r, good in zip(largest, ok)]
+    cost = [r if good else math.inf for r, good in zip(largest, ok, strict=True)]
     return _first_smallest(cost)
 
 
