@@ -38,6 +38,7 @@ False
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Any
 
@@ -252,6 +253,65 @@ def all_nesting_margins(
 _CHOICES = np.arange(4, dtype=np.int64)
 
 
+#: The three rigid contacts of each nesting choice j (the four without j, in order).
+_OTHERS = np.array([[k for k in range(4) if k != j] for j in range(4)])
+#: The pairs of rows whose bisectors are candidates (np.triu_indices(3, 1)).
+_PAIR_I, _PAIR_M = np.triu_indices(3, 1)
+_ENDS = np.broadcast_to(np.array([-0.5, 0.5]) * np.pi, (4, 2))
+_FOUR = np.arange(4)
+_ROW_J = _FOUR[:, None]
+
+
+def nesting_margins_one(points_xy_m, forces_xy, *, zero_rows: str = "block") -> np.ndarray:
+    """:func:`all_nesting_margins` of one set, its four choices in one pass of small arrays.
+
+    The same elementwise operations as :func:`release_rows` and :func:`release_margins` (so
+    the same bits: tests/layout/test_single_set.py), without their general-shape machinery
+    (index tables, take_along_axis, the offset direction), which costs ~50× the arithmetic on
+    one set; the refinement checks one set per evaluation.
+
+    Parameters
+    ----------
+    points_xy_m, forces_xy : (4, 2) float
+        As :func:`release_rows`, one set; L is the set's size.
+    zero_rows : {"block", "ignore"}
+        As :func:`release_margins`.
+
+    Returns
+    -------
+    (4,) float
+    """
+    # ufuncs and their reduce directly (np.sum, np.max, np.linalg.norm(axis=-1) are these
+    # reductions behind Python wrappers); f_k · n_j and (p_k × f_k)_z / L of all sixteen pairs
+    # first, then the three rigid rows of each choice picked out
+    p = np.asarray(points_xy_m, dtype=float)
+    f = np.asarray(forces_xy, dtype=float)
+    table = np.empty((4, 4, 2))
+    np.add.reduce(f[None, :, :] * -f[:, None, :], axis=-1, out=table[..., 0])  # [j, k]
+    length = np.maximum(np.maximum.reduce(np.sqrt(np.add.reduce(p * p, axis=-1))), 1e-300)
+    table[..., 1] = (p[:, 0] * f[:, 1] - p[:, 1] * f[:, 0]) / length
+    a = table[_ROW_J, _OTHERS]  # (4, 3, 2): the rows of each choice
+    size = np.sqrt(np.add.reduce(a * a, axis=-1))  # (4, 3)
+    longest = np.maximum.reduce(size, axis=-1)
+    small = size <= ZERO_ROW_RTOL * longest[:, None]
+    zero = longest == 0
+    if zero_rows == "ignore":
+        a = np.where(small[..., None], a[_FOUR, np.argmax(size, axis=-1)][:, None, :], a)
+    else:
+        zero |= np.logical_or.reduce(small, axis=-1)
+    phi = np.arctan2(a[..., 1], a[..., 0])  # (4, 3)
+    psi = np.empty((4, 11))  # candidates: the rows, the bisectors and their opposites, the ends
+    psi[:, :3] = phi
+    np.multiply(0.5, phi[:, _PAIR_I] + phi[:, _PAIR_M], out=psi[:, 3:6])
+    np.add(psi[:, 3:6], np.pi, out=psi[:, 6:9])
+    psi[:, 9:] = _ENDS
+    score = np.minimum.reduce(np.cos(psi[..., :, None] - phi[..., None, :]), axis=-1)
+    score[~(np.cos(psi) >= -1e-12)] = -np.inf  # δ ≥ 0 only (NaN: not allowed, as there)
+    margin = score[_FOUR, np.argmax(score, axis=-1)]
+    margin[zero] = -1.0
+    return margin
+
+
 def choose_releasable_nesting(
     preferred: int, margins: Any, largest_reaction: Any, min_margin: float = RELEASE_MARGIN_TOL
 ) -> int | None:
@@ -272,13 +332,23 @@ def choose_releasable_nesting(
     min_margin : float
         Releasable means a margin above this.
     """
-    ok = np.asarray(margins, dtype=float) > max(min_margin, RELEASE_MARGIN_TOL)
+    least = max(min_margin, RELEASE_MARGIN_TOL)
+    ok = [m > least for m in np.asarray(margins, dtype=float).tolist()]
     if ok[preferred]:
         return int(preferred)
-    if not ok.any():
+    if not any(ok):
         return None
-    cost = np.where(ok, np.asarray(largest_reaction, dtype=float), np.inf)
-    return int(np.argmin(cost))
+    largest = np.asarray(largest_reaction, dtype=float).tolist()
+    cost = [r if good else math.inf for r, good in zip(largest, ok, strict=True)]
+    return _first_smallest(cost)
+
+
+def _first_smallest(values: list[float]) -> int:
+    """np.argmin of a list: the first smallest, or the first NaN."""
+    for k, v in enumerate(values):
+        if v != v:
+            return k
+    return min(range(len(values)), key=values.__getitem__)
 
 
 @dataclass(frozen=True)
@@ -325,7 +395,7 @@ def choose_nesting(
     fxy = np.asarray(forces_xy, dtype=float)
     nesting_force_n = float(options.nesting_force_n)
     nest = nesting_reactions(barycentric, nesting_force_n, pxy)
-    margins = all_nesting_margins(pxy[None], fxy[None], zero_rows=zero_rows)[0]
+    margins = nesting_margins_one(pxy, fxy, zero_rows=zero_rows)
     least = release_min_margin(options)
     if least is None:  # the rule is off: S14's choice
         k = nest.nesting_position
