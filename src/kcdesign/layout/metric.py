@@ -39,24 +39,31 @@ DEFAULT_TORQUE_LENGTH_M = TORQUE_LENGTH_M
 
 def facet_distance(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> float:
     """Distance from the origin to the plane through three wrenches (0 if they are collinear)."""
-    a0, a1, a2 = np.asarray(a, dtype=float).tolist()
-    b0, b1, b2 = np.asarray(b, dtype=float).tolist()
-    c0, c1, c2 = np.asarray(c, dtype=float).tolist()
-    return _facet_distance(a0, a1, a2, b0, b1, b2, c0, c1, c2)
+    return _facet_distance(
+        np.asarray(a, dtype=float).tolist(),
+        np.asarray(b, dtype=float).tolist(),
+        np.asarray(c, dtype=float).tolist(),
+    )
 
 
-def _facet_distance(a0, a1, a2, b0, b1, b2, c0, c1, c2) -> float:
-    """:func:`facet_distance` on floats. np.cross, np.linalg.norm and np.dot written out: the
-    same products, summed in the same order (a 3-vector's norm is √(x·x), x·x summed left to
-    right), so the same bits at a tenth of the cost (they were most of evaluate_quadruple)."""
+def _facet_distance(a, b, c) -> float:
+    """:func:`facet_distance` of three 3-sequences of floats.
+
+    np.cross and np.linalg.norm / np.dot written out: the same products and differences, and
+    the sums in numpy's order for 3-vectors (x0 x0 + x1 x1, then + x2 x2), so the same bits;
+    on arrays these calls cost most of :func:`evaluate_quadruple`.
+    """
+    a0, a1, a2 = a
+    b0, b1, b2 = b
+    c0, c1, c2 = c
     u0, u1, u2 = b0 - a0, b1 - a1, b2 - a2
     v0, v1, v2 = c0 - a0, c1 - a1, c2 - a2
     n0, n1, n2 = u1 * v2 - u2 * v1, u2 * v0 - u0 * v2, u0 * v1 - u1 * v0
-    area2 = math.sqrt(n0 * n0 + n1 * n1 + n2 * n2)
+    area2 = math.sqrt((n0 * n0 + n1 * n1) + n2 * n2)
     if area2 == 0.0:
         return 0.0
     bc0, bc1, bc2 = b1 * c2 - b2 * c1, b2 * c0 - b0 * c2, b0 * c1 - b1 * c0
-    return abs(a0 * bc0 + a1 * bc1 + a2 * bc2) / area2
+    return abs((a0 * bc0 + a1 * bc1) + a2 * bc2) / area2
 
 
 @dataclass(frozen=True)
@@ -128,29 +135,38 @@ def evaluate_quadruple(
     """
     p = np.asarray(points_xy, dtype=float)
     f = np.asarray(forces_xy, dtype=float)
+    # Python floats, one contact at a time: the arithmetic of the arrays, without their
+    # per-call cost (this runs once per evaluation of the refinement)
+    px, py = p[:, 0].tolist(), p[:, 1].tolist()
+    fx, fy = f[:, 0].tolist(), f[:, 1].tolist()
     icrs = _distinct_icrs(p, f)
-    # in floats, term by term as S11 reads (Python's sum from 0, left to right)
-    pl, fl = p.tolist(), f.tolist()
-    moments = np.array(
-        [
-            sum(
-                abs((pk[0] - cx) * fk[1] - (pk[1] - cy) * fk[0])
-                for pk, fk in zip(pl[:4], fl[:4], strict=True)
-            )
-            for cx, cy in icrs
-        ]
-    )
+    moments = []
+    for cx, cy in icrs:
+        m = 0.0
+        for k in range(4):
+            m += abs((px[k] - cx) * fy[k] - (py[k] - cy) * fx[k])
+        moments.append(m)
+    moments = np.array(moments)
     q = float(moments.min()) if moments.size else 0.0
 
-    w = planar_wrenches(p, f, torque_length_m)
+    if not torque_length_m > 0:
+        raise InputError(
+            f"torque_length_m must be positive, got {torque_length_m}", parameter="torque_length_m"
+        )
+    # the planar wrenches (planar_wrenches' arithmetic), and the facet opposite each
+    rows = [(fx[k], fy[k], (px[k] * fy[k] - py[k] * fx[k]) / torque_length_m) for k in range(4)]
+    facets_w = [[rows[t] for t in others] for others in _OTHERS_LIST]
     # Barycentric coordinates of the origin in the tetrahedron w0..w3: λ_i ∝ the signed volume
-    # with w_i replaced by the origin: det of the other three, alternating sign (one batched det)
-    signed = np.linalg.det(w[_OTHER_THREE]) * _ALTERNATING
+    # with w_i replaced by the origin, (−1)^i det of the other three
+    signed = np.linalg.det(np.array(facets_w)) * _ALTERNATE
     total = signed.sum()
     bary = signed / total if total != 0.0 else np.zeros(4)
-    wl = w.tolist()
-    eps = min(_facet_distance(*wl[j], *wl[k], *wl[m]) for j, k, m in _OTHER_THREE.tolist())
-    closed = bool(np.all(signed > 0) or np.all(signed < 0)) and eps > HULL_INTERIOR_TOL
+    facets = [_facet_distance(*tri) for tri in facets_w]
+    eps = min(facets)
+    volumes = signed.tolist()
+    closed = (all(v > 0 for v in volumes) or all(v < 0 for v in volumes)) and (
+        eps > HULL_INTERIOR_TOL
+    )
     return QuadrupleMetric(
         icrs_m=np.array(icrs).reshape(-1, 2),
         moments_m=moments,
@@ -161,31 +177,32 @@ def evaluate_quadruple(
     )
 
 
-#: The three wrenches other than each one, and the sign (−1)^i of its signed volume.
-_OTHER_THREE = np.array([[k for k in range(4) if k != i] for i in range(4)])
-_ALTERNATING = np.array([1.0, -1.0, 1.0, -1.0])
+#: The three others of each of the four (the facet opposite wrench i), and the sign (−1)^i.
+_OTHERS_LIST = tuple(tuple(t for t in range(4) if t != i) for i in range(4))
+_ALTERNATE = np.array([1.0, -1.0, 1.0, -1.0])
 
 
 def _distinct_icrs(p: np.ndarray, f: np.ndarray) -> list[tuple[float, float]]:
     """The pairwise intersections of the four lines of action (S11's ICRs): none for a parallel
     pair, and one of those closer than ICR_MERGE_RTOL of the part size."""
-    scale = max(float(np.max(np.abs(p))), 1e-300)
-    pl, fl = p.tolist(), f.tolist()
+    sizes = [abs(v) for v in p.ravel().tolist()]
+    top = math.nan if any(v != v for v in sizes) else max(sizes)  # np.max: NaN wins
+    scale = max(top, 1e-300)
+    merge = ICR_MERGE_RTOL * scale
+    px, py = p[:, 0].tolist(), p[:, 1].tolist()
+    fx, fy = f[:, 0].tolist(), f[:, 1].tolist()
     icrs: list[tuple[float, float]] = []
     for i in range(4):
         for j in range(i + 1, 4):
-            cross = fl[i][0] * fl[j][1] - fl[i][1] * fl[j][0]
+            cross = fx[i] * fy[j] - fy[i] * fx[j]
             if abs(cross) < PARALLEL_SIN:
                 continue  # parallel lines of action: no instantaneous centre
-            d0, d1 = pl[j][0] - pl[i][0], pl[j][1] - pl[i][1]
-            s = (d0 * fl[j][1] - d1 * fl[j][0]) / cross
-            c = (pl[i][0] + s * fl[i][0], pl[i][1] + s * fl[i][1])
-            if all(
-                math.sqrt((c[0] - e[0]) * (c[0] - e[0]) + (c[1] - e[1]) * (c[1] - e[1]))
-                > ICR_MERGE_RTOL * scale
-                for e in icrs
-            ):
-                icrs.append(c)
+            s = ((px[j] - px[i]) * fy[j] - (py[j] - py[i]) * fx[j]) / cross
+            cx, cy = px[i] + s * fx[i], py[i] + s * fy[i]
+            # |c − e| as np.linalg.norm takes it (sqrt of the sum of squares)
+            if all(math.sqrt((cx - ex) * (cx - ex) + (cy - ey) * (cy - ey)) > merge
+                   for ex, ey in icrs):  # fmt: skip
+                icrs.append((cx, cy))
     return icrs
 
 
@@ -246,19 +263,25 @@ def nesting_reactions(
         When the barycentric coordinates are not all positive (not force closed).
     """
     beta = np.asarray(barycentric, dtype=float)
-    if not np.all(beta > 0):
+    b = beta.tolist()  # Python floats: the same arithmetic, without numpy's per-call cost
+    if not all(v > 0 for v in b):
         raise InputError("the contacts are not in force closure, so no contact can nest (S14)")
-    largest = nesting_force_n * beta.max() / beta
-    j = int(np.argmin(largest))
+    top = nesting_force_n * max(b)
+    largest = [top / v for v in b]
+    # np.argmin: the first NaN, else the first smallest
+    j = next((k for k, v in enumerate(largest) if v != v), None)
+    if j is None:
+        j = min(range(len(b)), key=largest.__getitem__)
     if points_xy is not None:
-        pts = np.asarray(points_xy, dtype=float)[:, :2]
-        tied = np.flatnonzero(beta >= beta[j] * (1 - NESTING_TIE_RTOL))
+        floor = b[j] * (1 - NESTING_TIE_RTOL)
+        tied = np.array([k for k, v in enumerate(b) if v >= floor])
         if tied.size > 1:
+            pts = np.asarray(points_xy, dtype=float)[:, :2]
             scale = max(float(np.abs(pts).max()), 1e-300) * NESTING_TIE_RTOL
             key = np.round((pts[tied, 0] + pts[tied, 1]) / scale), np.round(pts[tied, 0] / scale)
             j = int(tied[np.lexsort((-key[1], -key[0]))[0]])
     return NestingReactions(
-        nesting_position=j, forces_n=nesting_force_n * beta / beta[j], candidates=largest
+        nesting_position=j, forces_n=nesting_force_n * beta / beta[j], candidates=np.array(largest)
     )
 
 
