@@ -24,19 +24,18 @@ SRC = Path(__file__).resolve().parents[2] / "src"
 HEAVY = ("numpy", "scipy", "numba", "trimesh", "matplotlib", "plotly", "pandas", "dask")
 
 #: ``python -m kcdesign ARGS`` in this process, then the heavy packages it loaded (on stderr,
-#: the last line, as JSON).
+#: the last line, as JSON). The report is an exit handler: the program's process ends in
+#: ``main`` (``os._exit`` after the exit handlers, kcdesign.cli), so nothing after the run would
+#: execute; its status is the process's.
 _PROBE = f"""
-import json, runpy, sys
+import atexit, json, runpy, sys
+def _report():
+    loaded = sorted({{m.split(".")[0] for m in sys.modules}} & set({HEAVY!r}))
+    print(json.dumps({{"loaded": loaded}}), file=sys.stderr)
+atexit.register(_report)
 sys.argv = ["kcdesign", *sys.argv[1:]]
-status = None
-try:
-    runpy.run_module("kcdesign", run_name="__main__", alter_sys=True)
-except SystemExit as exc:
-    status = exc.code
-loaded = sorted({{m.split(".")[0] for m in sys.modules}} & set({HEAVY!r}))
-print(json.dumps({{"status": status, "loaded": loaded}}), file=sys.stderr)
+runpy.run_module("kcdesign", run_name="__main__", alter_sys=True)
 """
-
 
 @pytest.mark.parametrize(
     ("argv", "status"),
@@ -59,7 +58,7 @@ def test_command_start_up_imports_no_stage(argv, status):
         check=False,
     )
     probe = json.loads(done.stderr.strip().splitlines()[-1])
-    assert probe["status"] == status, done.stderr
+    assert done.returncode == status, done.stderr
     assert probe["loaded"] == [], f"kcdesign {' '.join(argv)} imported {probe['loaded']}"
     if argv == ["materials"]:  # the command still does its work without them
         assert "aluminium" in done.stdout
@@ -81,20 +80,18 @@ def test_seating_method_choices_are_the_sliding_roles():
 #: what became of cascadio (on stderr, the last line, as JSON): the module trimesh would import
 #: at start-up, its compiled core, its shared library mapped into the process.
 _CASCADIO_PROBE = """
-import json, runpy, sys
+import atexit, json, runpy, sys
 exec(sys.argv[1])
+def _report():
+    with open("/proc/self/maps") as maps:
+        mapped = "cascadio" in maps.read()
+    state = {"trimesh": "trimesh" in sys.modules, "mapped": mapped,
+             "module": repr(sys.modules.get("cascadio", "absent")).split(" from ")[0],
+             "core": "cascadio._core" in sys.modules}
+    print(json.dumps(state), file=sys.stderr)
+atexit.register(_report)
 sys.argv = ["kcdesign", *sys.argv[2:]]
-status = None
-try:
-    runpy.run_module("kcdesign", run_name="__main__", alter_sys=True)
-except SystemExit as exc:
-    status = exc.code
-with open("/proc/self/maps") as maps:
-    mapped = "cascadio" in maps.read()
-state = {"status": status, "trimesh": "trimesh" in sys.modules, "mapped": mapped,
-         "module": repr(sys.modules.get("cascadio", "absent")).split(" from ")[0],
-         "core": "cascadio._core" in sys.modules}
-print(json.dumps(state), file=sys.stderr)
+runpy.run_module("kcdesign", run_name="__main__", alter_sys=True)
 """
 _HAS_CASCADIO = importlib.util.find_spec("cascadio") is not None
 
@@ -110,7 +107,7 @@ def _probe_cascadio(tmp_path: Path, *argv: str, prelude: str = "") -> tuple[dict
         check=False,
     )
     *lines, last = done.stderr.strip().splitlines()
-    return json.loads(last), "\n".join(lines)
+    return {"status": done.returncode, **json.loads(last)}, "\n".join(lines)
 
 
 def test_a_run_that_reads_no_step_file_never_imports_cascadio(tmp_path):

@@ -20,6 +20,14 @@ reader (:func:`kcdesign.geometry.cad.load_step`, the same tessellation) imports 
 file is read. A caller that passes ``argv`` (a test, a script, a notebook) runs in its own
 process and its trimesh is left as it is.
 
+The program's process also ends without the interpreter's teardown: once the command has
+finished, its output is flushed and the exit handlers (:mod:`atexit`, the finalizers of
+temporary folders) have run, :func:`main` calls :func:`os._exit` instead of letting Python
+clear the thousands of modules numpy, scipy, trimesh, numba and coal load one by one. That
+teardown writes nothing and frees nothing the system does not reclaim anyway, and takes
+0.3–0.5 s after a design run (issue 13; ``benchmarks/bench_design.py``). It is skipped, and
+the ordinary exit taken, while any other thread still runs, and for callers that pass ``argv``.
+
 Output to a closed pipe (``kcdesign materials | head``) ends quietly with status 0; a full disk
 (``> /dev/full``) is exit 2, one line.
 """
@@ -27,6 +35,7 @@ Output to a closed pipe (``kcdesign materials | head``) ends quietly with status
 from __future__ import annotations
 
 import argparse
+import atexit
 import contextlib
 import errno
 import importlib
@@ -99,10 +108,46 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Run the CLI with ``argv`` (default ``sys.argv[1:]``); returns the exit status.
 
     Without ``argv`` the call is the program's, in a process of its own: cascadio is then
-    imported only if a STEP file is read (the module docstring, :mod:`kcdesign.deferred`).
+    imported only if a STEP file is read (the module docstring, :mod:`kcdesign.deferred`), and
+    the process ends here, without the interpreter's teardown (:func:`_end_process`).
     """
     if argv is None:
         deferred.defer("cascadio")  # before anything imports trimesh
+    status = _main(argv)
+    if argv is None:
+        _end_process(status)
+    return status
+
+
+def _end_process(status: int) -> None:
+    """End the program's process with ``status`` now, if nothing else is left to finish.
+
+    Flushes stdout and stderr and runs the exit handlers, as the interpreter would, then
+    :func:`os._exit`: what is skipped is only the teardown of the loaded modules (module
+    docstring). Returns (and the caller exits the ordinary way) while another thread runs or
+    when a stream cannot be flushed.
+    """
+    import threading
+
+    if threading.active_count() > 1:
+        return
+    try:
+        sys.stdout.flush()
+        sys.stderr.flush()
+    except (OSError, ValueError):  # a stream gone since: let the ordinary exit report it
+        return
+    try:
+        atexit._run_exitfuncs()
+        sys.stdout.flush()
+        sys.stderr.flush()
+    except KeyboardInterrupt:
+        os._exit(EXIT_INTERRUPT)
+    except (OSError, ValueError):
+        pass
+    os._exit(status)
+
+
+def _main(argv: Sequence[str] | None) -> int:
     with interrupt.handlers(), warnings.catch_warnings():
         warnings.showwarning = _show_warning
         command = "kcdesign"
