@@ -204,3 +204,21 @@ def test_a_mass_sweep_poses_the_part_once_and_gives_each_run_its_mass(dask_conne
             reason=alone.reason, seconds=alone.seconds, report="", result=alone.result,
         )  # fmt: skip
         assert _figures(row) == _figures(alone_row)
+
+
+def test_starting_a_local_cluster_leaves_this_process_environment_as_it_was(monkeypatch):
+    """distributed's nanny wrote OMP_NUM_THREADS=1 (and OPENBLAS_, MKL_) into the starting
+    process's environment and left it there; a study run from Python changed what the caller's
+    later subprocesses inherit. The workers still get theirs."""
+    from kcdesign.study.run import connect
+
+    monkeypatch.delenv("OPENBLAS_NUM_THREADS", raising=False)
+    monkeypatch.setenv("OMP_NUM_THREADS", "2")
+    conn = connect(workers=1)
+    try:
+        assert "OPENBLAS_NUM_THREADS" not in os.environ
+        assert os.environ["OMP_NUM_THREADS"] == "2"
+        seen = conn.client.run(lambda: os.environ.get("OPENBLAS_NUM_THREADS"))
+        assert list(seen.values()) == ["1"]
+    finally:
+        conn.close()

@@ -315,17 +315,50 @@ def connect(
     if n < 1:
         raise InputError(f"--workers must be at least 1, got {n}")
     threads = max(1, (os.cpu_count() or 1) // n)
-    cluster = distributed.LocalCluster(
-        n_workers=n,
-        threads_per_worker=1,
-        processes=True,
-        host="127.0.0.1",
-        dashboard_address="127.0.0.1:0",  # None means :8787 on every interface
-        worker_dashboard_address=None,
-        env={"NUMBA_NUM_THREADS": str(threads), "OMP_NUM_THREADS": str(threads)},
-    )
+    with _environment_kept():
+        cluster = distributed.LocalCluster(
+            n_workers=n,
+            threads_per_worker=1,
+            processes=True,
+            host="127.0.0.1",
+            dashboard_address="127.0.0.1:0",  # None means :8787 on every interface
+            worker_dashboard_address=None,
+            env={"NUMBA_NUM_THREADS": str(threads), "OMP_NUM_THREADS": str(threads)},
+        )
     client = distributed.Client(cluster)
     return Connection(client, cluster, cluster.scheduler_address, _dashboard(client))
+
+
+#: What Dask's nanny writes into this process's environment to hand to the workers it spawns
+#: (its ``pre-spawn-environ`` and the ``env`` above), and leaves there.
+_WORKER_ENVIRONMENT = (
+    "OMP_NUM_THREADS",
+    "OPENBLAS_NUM_THREADS",
+    "MKL_NUM_THREADS",
+    "NUMBA_NUM_THREADS",
+    "MALLOC_TRIM_THRESHOLD_",
+)
+
+
+@contextlib.contextmanager
+def _environment_kept():
+    """Give this process its environment back after starting a LocalCluster.
+
+    distributed 2024-2025's nanny sets the workers' variables (OMP_NUM_THREADS=1 and the like)
+    in ``os.environ`` of the process that starts them and does not restore them, so a study run
+    from Python changed what every later subprocess of the caller inherits (and what a test
+    reading the environment believes this process's BLAS runs on). Each spawn sets them again,
+    so a worker restarted later still gets its own.
+    """
+    saved = {k: os.environ.get(k) for k in _WORKER_ENVIRONMENT}
+    try:
+        yield
+    finally:
+        for key, value in saved.items():
+            if value is None:
+                os.environ.pop(key, None)
+            else:
+                os.environ[key] = value
 
 
 def _dashboard(client: Any) -> str:
