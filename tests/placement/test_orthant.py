@@ -324,3 +324,38 @@ def test_the_probability_imports_no_scipy_stats():
     )  # fmt: skip
     assert run.returncode == 0, run.stderr
     assert run.stdout.split() == ["True", "False"]
+
+
+@pytest.mark.parametrize("sine", [1.25e-8, 1e-6, 1e-4])
+def test_nearly_parallel_forms_keep_their_accuracy(sine):
+    """Near |ρ| = 1 the product ρh rounded 1 − ρ ≈ s²/2 away: with s = 1.25e-8 the bivariate
+    was off by 1.5e-9 and the trivariate below by 7e-10 (found in review). References: the
+    exact 1-D reductions, integrated by QUADPACK with the steep region as break points."""
+    rho = math.sqrt(1.0 - sine * sine)
+    h = k = 0.1
+
+    def conditional(x):  # P(X < h, Y < k) = ∫_{x<h} φ(x) Φ((k − ρx)/s) dx
+        return math.exp(-0.5 * x * x) / math.sqrt(2 * math.pi) * ndtr((k - rho * x) / sine)
+
+    edge = k / rho  # where Φ((k − ρx)/s) steps, over a width ~ s
+    cuts = sorted({edge + d * sine for d in (-40, -5, 0, 5)} | {0.0})
+    pieces = [-12.0, *[c for c in cuts if c < h], h]
+    want = sum(integrate.quad(conditional, a, b, epsabs=1e-15, epsrel=1e-12, limit=200)[0]
+               for a, b in itertools.pairwise(pieces))  # fmt: skip
+    assert float(bivariate_normal_cdf(h, k, rho, sine=sine)) == pytest.approx(want, abs=1e-14)
+
+    # two nearly parallel rows and a third: P = ∫_{z>−0.1} φ(z) Φ((cos ε z + c₂)/sin ε) Φ(0.75 z)
+    eps = math.asin(sine)
+    c2 = 0.1 + 1e-9
+    a = [[1.0, 0.0, 0.0], [math.cos(eps), math.sin(eps), 0.0], [0.6, 0.0, 0.8]]
+
+    def integrand(z):
+        return (math.exp(-0.5 * z * z) / math.sqrt(2 * math.pi)
+                * ndtr((math.cos(eps) * z + c2) / math.sin(eps)) * ndtr(0.75 * z))  # fmt: skip
+
+    step = -c2 / math.cos(eps)
+    cuts = sorted(c for c in {step + d * sine for d in (-40, -5, 0, 5, 40)} | {0.0} if c > -0.1)
+    pieces = [-0.1, *cuts, 12.0]
+    want = sum(integrate.quad(integrand, lo, hi, epsabs=1e-15, epsrel=1e-12, limit=200)[0]
+               for lo, hi in itertools.pairwise(pieces))  # fmt: skip
+    assert orthant_probability(a, [0.1, c2, 0.0]) == pytest.approx(want, abs=1e-13)

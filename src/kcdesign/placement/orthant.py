@@ -135,9 +135,15 @@ def bivariate_normal_cdf(h, k, rho, *, sine=None) -> np.ndarray:
 def _owen(h, k, rho, s):
     """Owen's formula for 0 < s = √(1−ρ²) ≤ 1 (1-D arrays)."""
     centre = (h == 0.0) & (k == 0.0)
+    # k − ρh as (k − σh) + σh(1 − |ρ|), σ = sign ρ, with 1 − |ρ| = s²/(1 + |ρ|): near |ρ| = 1
+    # the plain product rounds 1 − |ρ| ≈ s²/2 away (s ~ 1e-8 cost 1e-9 in the probability)
+    sign = np.where(rho < 0.0, -1.0, 1.0)
+    gap = s * s / (1.0 + np.abs(rho))
     with np.errstate(divide="ignore", invalid="ignore"):
-        a_h = np.where(h == 0.0, np.copysign(np.inf, k), (k - rho * h) / (h * s))
-        a_k = np.where(k == 0.0, np.copysign(np.inf, h), (h - rho * k) / (k * s))
+        k_rho_h = (k - sign * h) + sign * h * gap
+        h_rho_k = (h - sign * k) + sign * k * gap
+        a_h = np.where(h == 0.0, np.copysign(np.inf, k), k_rho_h / (h * s))
+        a_k = np.where(k == 0.0, np.copysign(np.inf, h), h_rho_k / (k * s))
         hk = h * k  # nan for inf * 0: that limit is Φ(0)/… below with β = 0, which is right
     a_h = np.where(centre, 0.0, a_h)  # placeholders: the centre is Sheppard's, below
     a_k = np.where(centre, 0.0, a_k)
