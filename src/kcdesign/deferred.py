@@ -55,7 +55,7 @@ def load(name: str) -> ModuleType | None:
     which defer SIGINT and SIGTERM while any module imports (:mod:`kcdesign.interrupt`).
     """
     if deferred(name):
-        del sys.modules[name]
+        sys.modules.pop(name, None)  # another thread may have lifted it first
     _deferred.discard(name)
     if name in sys.modules:
         return sys.modules[name]  # imported, or None: blocked by the program, not by us
