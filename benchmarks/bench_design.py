@@ -35,6 +35,11 @@ _CHILD = r"""
 import json, sys, time
 t0, c0 = time.perf_counter(), time.process_time()
 import kcdesign.cli  # noqa: F401  (what `kcdesign` imports before any work)
+try:  # as the program does (kcdesign.cli.main): cascadio only when a STEP file is read
+    from kcdesign import deferred
+    deferred.defer("cascadio")
+except ImportError:  # a tree from before kcdesign.deferred (--src)
+    pass
 from kcdesign.cli import design as _cli_design  # noqa: F401
 try:
     from kcdesign.pipeline import run_design, write_design, build_report
