@@ -66,12 +66,20 @@ def test_output_status_and_exit_handlers_survive_the_fast_exit(tmp_path):
 
 def test_a_bad_input_keeps_its_status_and_its_one_line(tmp_path):
     done = _program(
-        tmp_path, _HANDLER, "indenter", "--force-n", "-1", "--indenter", "aluminium",
-        "--object", "silicon",
+        tmp_path,
+        _HANDLER,
+        "indenter",
+        "--force-n",
+        "-1",
+        "--indenter",
+        "aluminium",
+        "--object",
+        "silicon",
     )
     assert done.returncode == 2
     lines = done.stderr.strip().splitlines()
-    assert len(lines) == 1 and "force" in lines[0], done.stderr
+    assert len(lines) == 1, done.stderr
+    assert "force" in lines[0]
     assert (tmp_path / "handler-ran").read_text() == "yes"
 
 

@@ -37,6 +37,7 @@ sys.argv = ["kcdesign", *sys.argv[1:]]
 runpy.run_module("kcdesign", run_name="__main__", alter_sys=True)
 """
 
+
 @pytest.mark.parametrize(
     ("argv", "status"),
     [
