@@ -184,12 +184,13 @@ def test_infeasible_part_exits_3_and_leaves_no_outdir(run_cli, tmp_path):
 
 
 def test_failure_while_writing_leaves_no_partial_outdir(tmp_path, wafer_die_result, monkeypatch):
-    import kcdesign.pipeline.write as design
+    import kcdesign.report.design as report
 
-    def broken(_result):
+    def broken(_result, path):  # the page half written when the disk fills
+        path.write_text("<!DOCTYPE html><html>", encoding="utf-8")
         raise RuntimeError("disk full")
 
-    monkeypatch.setattr(design, "build_report", broken)
+    monkeypatch.setattr(report, "write_design_report", broken)
     with pytest.raises(RuntimeError, match="disk full"):
         write_design(wafer_die_result, tmp_path / "o")
     assert list(tmp_path.iterdir()) == []

@@ -70,13 +70,14 @@ def write_design(result: DesignResult, outdir: str | Path, *, force: bool = Fals
 
 def write_design_files(result: DesignResult, folder: str | Path) -> None:
     """Write the design's output files into the (staging) ``folder``."""
+    from kcdesign.report.design import write_design_report
     from kcdesign.report.fixture import contacts_csv_text, fixture_scene, write_fixture_glb
 
     tmp = Path(folder)
-    html, _ = build_report(result)  # figures live in the page; PNGs only with --figures png
     (tmp / "figures").mkdir()
     (tmp / "result.json").write_text(to_json(result.to_dict()) + "\n", encoding="utf-8")
-    (tmp / "report.html").write_text(html, encoding="utf-8")
+    # figures live in the page (PNGs only with --figures png); written part by part
+    write_design_report(result, tmp / "report.html")
     (tmp / "spec.toml").write_text(dump_spec(result.spec), encoding="utf-8")
     rows = result.contact_rows()
     radius = result.indenter.radius_m

@@ -15,7 +15,14 @@ import numpy as np
 
 from kcdesign import __version__
 from kcdesign.report.accuracy import accuracy_section
-from kcdesign.report.html import Figure, Section, render_html, table_html
+from kcdesign.report.html import (
+    Figure,
+    Section,
+    page_parts,
+    render_html,
+    table_html,
+    write_page,
+)
 from kcdesign.report.indenter import indenter_section
 from kcdesign.report.layout import layout_section
 from kcdesign.report.part import part_section
@@ -339,6 +346,20 @@ def design_report(result) -> tuple[str, list[Figure]]:
 
 def build_design_report(result) -> tuple[str, list[Figure]]:
     """Report HTML and every figure of the report (drawn in the page or as PNG)."""
+    title, sections, footer = _report_pieces(result)
+    figures = [f for s in sections for f in s.figures]
+    return render_html(title, sections, footer_html=footer), figures
+
+
+def write_design_report(result, path) -> None:
+    """Write the report page to ``path`` part by part (the bytes of :func:`design_report`'s
+    HTML, never held whole in memory: :func:`kcdesign.report.html.page_parts`)."""
+    title, sections, footer = _report_pieces(result)
+    write_page(path, page_parts(title, sections, footer_html=footer))
+
+
+def _report_pieces(result) -> tuple[str, list[Section], str]:
+    """The report's title, its sections and its footer (stamped with the run time and now)."""
     sections = [summary_section(result)]
     for make in SECTIONS:
         section = make(result)
@@ -354,8 +375,7 @@ def build_design_report(result) -> tuple[str, list[Figure]]:
         f"run time {seconds:.2f} s · {_dt.datetime.now(_dt.UTC):%Y-%m-%d %H:%M} UTC"
     )
     title = spec.title or f"Kinematic coupling design: {spec.part.name}"
-    figures = [f for s in sections for f in s.figures]
-    return render_html(title, sections, footer_html=footer), figures
+    return title, sections, footer
 
 
 def report_figures(result) -> list[Figure]:

@@ -15,7 +15,7 @@ import base64
 import html
 import io
 import json
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterable, Iterator, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -179,8 +179,8 @@ def _figure_html(fig: Figure) -> str:
     return "".join(parts)
 
 
-def plotly_js() -> str:
-    """The plotly.js library shipped with the plotly package, read without importing plotly."""
+def plotly_js_path() -> Path:
+    """The plotly.js library file shipped with the plotly package, found without importing it."""
     import importlib.util
 
     spec = importlib.util.find_spec("plotly")
@@ -188,27 +188,61 @@ def plotly_js() -> str:
         from kcdesign.errors import MissingDependency
 
         raise MissingDependency("the report needs plotly: pip install plotly")
-    path = Path(next(iter(spec.submodule_search_locations))) / "package_data" / "plotly.min.js"
-    return path.read_text(encoding="utf-8")
+    return Path(next(iter(spec.submodule_search_locations))) / "package_data" / "plotly.min.js"
+
+
+def plotly_js() -> str:
+    """The plotly.js library shipped with the plotly package, read without importing plotly."""
+    return plotly_js_path().read_text(encoding="utf-8")
+
+
+def page_parts(
+    title: str, sections: Sequence[Section], *, footer_html: str = ""
+) -> Iterator[str | Path]:
+    """The report page in order: its text, and plotly.js as the library file's path.
+
+    ``"".join`` of the parts, the file read as text, is :func:`render_html`; :func:`write_page`
+    writes them one by one, the figures' HTML made as it goes and the 4.6 MB library copied
+    file to file, so the page is never held whole (issue 13: that was the report's 25 MB
+    transient, the run's peak memory).
+    """
+    needs_plotly = any(f.plotly is not None or f.plotly_div for s in sections for f in s.figures)
+    nav = "".join(f'<a href="#{s.id}">{html.escape(s.title)}</a>' for s in sections)
+    yield (
+        '<!DOCTYPE html><html lang="en"><head><meta charset="utf-8">'
+        f'<meta name="viewport" content="width=device-width, initial-scale=1">'
+        f"<title>{html.escape(title)}</title><style>{_CSS}</style>"
+    )
+    if needs_plotly:
+        yield '<script type="text/javascript">'
+        yield plotly_js_path()
+        yield "</script>"
+    yield f"</head><body><h1>{html.escape(title)}</h1><nav>{nav}</nav>"
+    for s in sections:
+        yield f'<section id="{s.id}"><h2>{html.escape(s.title)}</h2>{s.body_html}'
+        for f in s.figures:
+            yield _figure_html(f)
+        yield "</section>"
+    yield f"<footer>{footer_html}</footer></body></html>"
 
 
 def render_html(title: str, sections: Sequence[Section], *, footer_html: str = "") -> str:
-    """The whole report page as one self-contained HTML string."""
-    needs_plotly = any(f.plotly is not None or f.plotly_div for s in sections for f in s.figures)
-    script = ""
-    if needs_plotly:
-        script = f'<script type="text/javascript">{plotly_js()}</script>'
-    nav = "".join(f'<a href="#{s.id}">{html.escape(s.title)}</a>' for s in sections)
-    body = []
-    for s in sections:
-        figs = "".join(_figure_html(f) for f in s.figures)
-        body.append(
-            f'<section id="{s.id}"><h2>{html.escape(s.title)}</h2>{s.body_html}{figs}</section>'
-        )
-    return (
-        '<!DOCTYPE html><html lang="en"><head><meta charset="utf-8">'
-        f'<meta name="viewport" content="width=device-width, initial-scale=1">'
-        f"<title>{html.escape(title)}</title><style>{_CSS}</style>{script}</head><body>"
-        f"<h1>{html.escape(title)}</h1><nav>{nav}</nav>{''.join(body)}"
-        f"<footer>{footer_html}</footer></body></html>"
+    """The whole report page as one self-contained HTML string (:func:`page_parts` joined)."""
+    return "".join(
+        p if isinstance(p, str) else p.read_text(encoding="utf-8")
+        for p in page_parts(title, sections, footer_html=footer_html)
     )
+
+
+def write_page(path: str | Path, parts: Iterable[str | Path]) -> None:
+    """Write :func:`page_parts` to ``path`` as UTF-8, part by part (the same bytes as
+    :func:`render_html` encoded; library files copied as they are)."""
+    import shutil
+
+    with open(path, "wb") as out:
+        for part in parts:
+            if isinstance(part, str):
+                out.write(part.encode("utf-8"))
+            else:
+                with open(part, "rb") as src:
+                    shutil.copyfileobj(src, out)
