@@ -117,6 +117,11 @@ def evaluate_quadruple(
     -------
     QuadrupleMetric
 
+    Raises
+    ------
+    InputError
+        ``torque_length_m`` is not positive.
+
     References
     ----------
     .. [1] M. Kortman, MSc thesis, TU Delft 2023, §5.2 eqs. 7–8, §5.3.3 eqs. 18–19.
@@ -133,6 +138,10 @@ def evaluate_quadruple(
     >>> round(m.min_restoring_moment_m, 12), m.force_closed
     (3.6, True)
     """
+    if not torque_length_m > 0:  # before any work (NaN too)
+        raise InputError(
+            f"torque_length_m must be positive, got {torque_length_m}", parameter="torque_length_m"
+        )
     p = np.asarray(points_xy, dtype=float)
     f = np.asarray(forces_xy, dtype=float)
     # Python floats, one contact at a time: the arithmetic of the arrays, without their
@@ -149,10 +158,6 @@ def evaluate_quadruple(
     moments = np.array(moments)
     q = float(moments.min()) if moments.size else 0.0
 
-    if not torque_length_m > 0:
-        raise InputError(
-            f"torque_length_m must be positive, got {torque_length_m}", parameter="torque_length_m"
-        )
     # the planar wrenches (planar_wrenches' arithmetic), and the facet opposite each
     rows = [(fx[k], fy[k], (px[k] * fy[k] - py[k] * fx[k]) / torque_length_m) for k in range(4)]
     facets_w = [[rows[t] for t in others] for others in _OTHERS_LIST]

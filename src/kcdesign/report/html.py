@@ -191,11 +191,6 @@ def plotly_js_path() -> Path:
     return Path(next(iter(spec.submodule_search_locations))) / "package_data" / "plotly.min.js"
 
 
-def plotly_js() -> str:
-    """The plotly.js library shipped with the plotly package, read without importing plotly."""
-    return plotly_js_path().read_text(encoding="utf-8")
-
-
 def page_parts(
     title: str, sections: Sequence[Section], *, footer_html: str = ""
 ) -> Iterator[str | Path]:
