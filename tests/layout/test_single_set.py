@@ -13,6 +13,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from kcdesign.errors import InputError
 from kcdesign.layout._kernel import evaluate_quadruples_numpy
 from kcdesign.layout.metric import evaluate_quadruple, nesting_reactions
 from kcdesign.layout.release import (
@@ -139,6 +140,43 @@ def test_evaluate_quadruple_equals_its_array_form(sets):
         assert (m.force_closed, m.epsilon) == (is_closed, eps if is_closed else 0.0)
         closed += is_closed
     assert 100 < closed < 700
+
+
+def test_evaluate_quadruple_has_the_array_forms_bits_at_every_scale_and_both_lengths():
+    """Random sets over three decades of size, every third on a grid with axis-aligned
+    normals (parallel pairs, shared ICRs), at L_ref 1 mm and 1 m: the reference's bits."""
+    rng = np.random.default_rng(7)
+    closed_seen = 0
+    for k in range(600):
+        p = rng.normal(size=(4, 2)) * 10 ** rng.uniform(-3, 0)
+        if k % 3 == 0:
+            ang = rng.integers(0, 4, 4) * np.pi / 2
+            p = np.round(p, 3)
+        else:
+            ang = rng.uniform(0, 2 * np.pi, 4)
+        f = np.column_stack([np.cos(ang), np.sin(ang)])
+        L = (1e-3, 1.0)[k % 2]
+        got = evaluate_quadruple(p, f, torque_length_m=L)
+        icrs, moments, signed, eps = _reference_metric(p, f, L)
+        closed = bool((np.all(signed > 0) or np.all(signed < 0)) and eps > HULL_INTERIOR_TOL)
+        bary = signed / signed.sum() if signed.sum() != 0.0 else np.zeros(4)
+        assert np.array_equal(got.icrs_m, icrs)
+        assert np.array_equal(got.moments_m, moments)
+        assert got.min_restoring_moment_m == (float(moments.min()) if moments.size else 0.0)
+        assert np.array_equal(got.barycentric, bary)
+        assert got.force_closed is closed
+        assert got.epsilon == (eps if closed else 0.0)
+        closed_seen += closed
+    assert 50 < closed_seen < 550  # both branches are exercised
+
+
+@pytest.mark.parametrize("length", [0.0, -1e-3, float("nan")])
+def test_evaluate_quadruple_refuses_a_torque_length_that_is_not_positive(length):
+    p = np.array([[-0.9, -1.0], [-1.0, -0.9], [0.9, 1.0], [1.0, 0.9]])
+    f = np.array([[0.0, 1.0], [1.0, 0.0], [0.0, -1.0], [-1.0, 0.0]])
+    with pytest.raises(InputError, match="torque_length_m must be positive") as err:
+        evaluate_quadruple(p, f, torque_length_m=length)
+    assert err.value.parameter == "torque_length_m"
 
 
 def test_choose_nesting_equals_the_general_rule(sets):
