@@ -380,4 +380,5 @@ def _report_pieces(result) -> tuple[str, list[Section], str]:
 
 def report_figures(result) -> list[Figure]:
     """Every figure of the report (for ``--figures png``)."""
-    return build_design_report(result)[1]
+    _, sections, _ = _report_pieces(result)  # the sections alone: no page to render
+    return [f for s in sections for f in s.figures]
