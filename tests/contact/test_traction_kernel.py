@@ -17,8 +17,8 @@ _CACHED = (
     traction._unit_fields,
     traction._tractive_ratios,
     traction._surface_line,
-    traction._tractive_tension,
-    traction._tractive_von_mises,
+    traction._tension_at_stick,
+    traction._von_mises_at_stick,
     traction_limit._largest_load_ratio,
 )
 

@@ -426,3 +426,67 @@ def test_refine_search_keeps_the_rotation_bound_of_the_search():
     r = refine_search(result, paths, step_m=3.6e-3, sensitivity=_spread_scorer)
     assert _spread_scorer(r.refined.points_m, None, None) <= bound
     assert r.refined.min_restoring_moment_m >= result.best.min_restoring_moment_m
+
+
+def _slsqp_run(prob, start, *, ahead: bool):
+    """SLSQP on ``prob``'s smooth form as :func:`kcdesign.layout.refine._slsqp` runs it, with
+    or without the Jacobian's points batched ahead: (result, Jacobians, evaluations)."""
+    import warnings
+
+    from scipy.optimize import minimize
+
+    bounds = [*start.bounds, (0.0, None)]
+    lower = np.array([b[0] for b in start.bounds] + [0.0])
+    upper = np.array([b[1] for b in start.bounds] + [np.inf])
+    prob._last = prob._ahead = None
+    prob.smooth_bounds = (lower, upper) if ahead else None
+    prob.evaluations = 0
+    jacobians = []
+
+    def jac(z):
+        jacobians.append(prob.smooth_jacobian(z, lower, upper).copy())
+        return jacobians[-1]
+
+    x0 = np.r_[np.clip(np.array([0.3, -0.2, 0.1, -0.4]), start.lo_b, start.hi_b), 0.5]
+    x0[0] = start.hi_b[0]  # at a bound: the steps turn there
+    with np.errstate(all="ignore"), warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        res = minimize(
+            lambda z: -z[4],
+            x0,
+            jac=lambda z: np.r_[np.zeros(4), -1.0],
+            method="SLSQP",
+            bounds=bounds,
+            constraints=[{"type": "ineq", "fun": prob.smooth_constraints, "jac": jac}],
+            options={"maxiter": 40, "ftol": 1e-12},
+        )
+    prob.smooth_bounds = None
+    return res, jacobians, prob.evaluations
+
+
+def test_jacobian_points_batched_with_the_constraints_change_no_bit_of_slsqps_path():
+    """With ``smooth_bounds`` set, :meth:`_Problem.smooth_constraints` evaluates the five
+    finite-difference points of the Jacobian in the batch of its own point (SLSQP asks for
+    both at most points): every Jacobian is the two-pass one bit for bit, SLSQP ends on the
+    same point after as many iterations, and the evaluations counted are the same."""
+    for prob, start in _smooth_problems():
+        plain, plain_jac, plain_evals = _slsqp_run(prob, start, ahead=False)
+        fast, fast_jac, fast_evals = _slsqp_run(prob, start, ahead=True)
+        assert plain.nit == fast.nit > 1
+        assert np.array_equal(plain.x, fast.x)
+        assert len(plain_jac) == len(fast_jac) > 1
+        for a, b in zip(plain_jac, fast_jac, strict=True):
+            assert a.tobytes() == b.tobytes()
+        assert plain_evals == fast_evals
+        # a point SLSQP overshot by an ulp is clipped first: differenced at the clipped point
+        lower = np.array([b[0] for b in start.bounds] + [0.0])
+        upper = np.array([b[1] for b in start.bounds] + [np.inf])
+        z = np.r_[np.nextafter(start.hi_b[0], np.inf), 0.0, 0.0, 0.0, 0.5]
+        prob._last = prob._ahead = None
+        want = prob.smooth_jacobian(z, lower, upper)
+        prob.smooth_bounds = (lower, upper)
+        prob._last = prob._ahead = None
+        prob.smooth_constraints(z)  # outside the bounds: nothing batched ahead
+        assert prob._ahead is None
+        assert prob.smooth_jacobian(z, lower, upper).tobytes() == want.tobytes()
+        prob.smooth_bounds = None

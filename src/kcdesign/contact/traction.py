@@ -589,18 +589,31 @@ def _refine_on_line(values: np.ndarray, measure, nu: float, mu: float, k: float)
     return float(values[i]), float(_LINE_X[i])
 
 
-@cache
+# The peaks depend on the load ratio only through the stick ratio c/a: the searches below are
+# keyed on it, so load ratios an ulp apart (a bound Q/(μP) recomputed from Q = λ μP, the same λ
+# asked with and without the slip cap) that round to the same c/a are computed once.
+
+
 def _tractive_tension(nu: float, mu: float, load_ratio: float) -> float:
     """The tensile ratio of :func:`_tractive_ratios` (0 < load_ratio, μ > 0)."""
-    k = _stick_ratio(load_ratio)
+    return _tension_at_stick(nu, mu, _stick_ratio(load_ratio))
+
+
+def _tractive_von_mises(nu: float, mu: float, load_ratio: float) -> tuple[float, float, float]:
+    """(von Mises ratio, x/a, z/a) of :func:`_tractive_ratios` (0 < load_ratio, μ > 0)."""
+    return _von_mises_at_stick(nu, mu, _stick_ratio(load_ratio))
+
+
+@cache
+def _tension_at_stick(nu: float, mu: float, k: float) -> float:
+    """:func:`_tractive_tension` at stick ratio k = c/a."""
     line = _surface_line(nu, mu, k)
     return _refine_on_line(_largest_principal(line), _largest_principal, nu, mu, k)[0]
 
 
 @cache
-def _tractive_von_mises(nu: float, mu: float, load_ratio: float) -> tuple[float, float, float]:
-    """(von Mises ratio, x/a, z/a) of :func:`_tractive_ratios` (0 < load_ratio, μ > 0)."""
-    k = _stick_ratio(load_ratio)
+def _von_mises_at_stick(nu: float, mu: float, k: float) -> tuple[float, float, float]:
+    """:func:`_tractive_von_mises` at stick ratio k = c/a."""
     grid_p, grid_t, _, _ = _unit_fields(nu)
     gx, gz = (g.ravel() for g in np.meshgrid(_GRID_X, _GRID_Z))
     grid = grid_p + mu * grid_t

@@ -169,6 +169,10 @@ class _Problem:
         self.rotation_bound = rotation_bound
         self.orientation = 1.0  # of the grid layout's wrench tetrahedron, set by _optimise
         self._last: tuple[bytes, np.ndarray] | None = None  # smooth_constraints' last point
+        # (lower, upper) of SLSQP's variables, set by _slsqp: with them smooth_constraints
+        # evaluates the Jacobian's finite-difference points in the same batch as its point
+        self.smooth_bounds: tuple[np.ndarray, np.ndarray] | None = None
+        self._ahead: tuple[bytes, np.ndarray, np.ndarray] | None = None  # (key, steps, rows)
         self._table: _PathTable | None = None  # the four faces as one table (geometry_batch)
 
     def geometry(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -249,8 +253,34 @@ class _Problem:
         z = np.asarray(z, dtype=float)
         key = z.tobytes()
         if self._last is None or self._last[0] != key:
-            self._last = (key, self.smooth_constraints_batch(z[None])[0])
+            self._ahead = None
+            ahead = self._difference_points(z)
+            if ahead is None:
+                self._last = (key, self.smooth_constraints_batch(z[None])[0])
+            else:
+                # SLSQP asks for the Jacobian at most points it asks the constraints at, so
+                # its five points go in this batch (one pass instead of two; a row's bits do
+                # not depend on the batch); counted as evaluations only when it is asked for
+                h, points = ahead
+                rows = self.smooth_constraints_batch(np.concatenate([z[None], points]))
+                self.evaluations -= len(points)
+                self._last = (key, rows[0])
+                self._ahead = (key, h, rows[1:])
         return self._last[1]
+
+    def _difference_points(self, z: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
+        """The steps and points (5, 5) of :meth:`smooth_jacobian` at ``z``, or None when it
+        would not difference at ``z`` itself (no bounds given, or ``z`` outside them)."""
+        if self.smooth_bounds is None:
+            return None
+        lower, upper = self.smooth_bounds
+        if (z < lower).any() or (z > upper).any():
+            return None
+        h = _forward_steps(z, lower, upper)
+        points = np.repeat(z[None], len(z), axis=0)
+        diagonal = np.arange(len(z))
+        points[diagonal, diagonal] = z + h
+        return h, points
 
     def smooth_constraints_batch(self, zs: np.ndarray) -> np.ndarray:
         """:meth:`smooth_constraints` at each row of ``zs`` (b, 5), in one pass: (b, m).
@@ -317,13 +347,23 @@ class _Problem:
         if (z < lower).any() or (z > upper).any():
             z = np.clip(z, lower, upper)  # SLSQP may overshoot a bound by an ulp
         f0 = self.smooth_constraints(z)
-        h = _forward_steps(z, lower, upper)
-        points = np.repeat(z[None], len(z), axis=0)
-        diagonal = np.arange(len(z))
-        points[diagonal, diagonal] = z + h
+        ahead, self._ahead = self._ahead, None
+        key = z.tobytes()
+        same_bounds = self.smooth_bounds is not None and all(
+            np.array_equal(a, b) for a, b in zip(self.smooth_bounds, (lower, upper), strict=True)
+        )
+        if ahead is not None and ahead[0] == key and same_bounds:
+            h, rows = ahead[1], ahead[2]
+            self.evaluations += len(rows)
+        else:
+            h = _forward_steps(z, lower, upper)
+            points = np.repeat(z[None], len(z), axis=0)
+            diagonal = np.arange(len(z))
+            points[diagonal, diagonal] = z + h
+            rows = self.smooth_constraints_batch(points)
         dx = (z + h) - z
         with np.errstate(divide="ignore", invalid="ignore"):
-            return ((self.smooth_constraints_batch(points) - f0) / dx[:, None]).T
+            return ((rows - f0) / dx[:, None]).T
 
 
 def _forward_steps(z: np.ndarray, lower: np.ndarray, upper: np.ndarray) -> np.ndarray:
@@ -658,7 +698,7 @@ def _optimise(prob: _Problem, bounds, lo_b, hi_b) -> np.ndarray | None:
     pxy, fxy = lines_of_action(p0, n0)
     w = np.column_stack([fxy, (pxy[:, 0] * fxy[:, 1] - pxy[:, 1] * fxy[:, 0])])
     prob.orientation = 1.0 if np.linalg.det(w[1:]) > 0 else -1.0  # sign of (−1)^0 det(w1..w3)
-    prob._last = None  # the constraints depend on the orientation
+    prob._last = prob._ahead = None  # the constraints depend on the orientation
     _slsqp_starts(best, bounds)
     if best.x is not None:
         return best.x  # exactly feasible: the answer
@@ -690,6 +730,7 @@ def _slsqp(best: _Best, bounds, x0: np.ndarray) -> None:
     lower = np.array([-np.inf if lo is None else float(lo) for lo, _ in bounds])
     upper = np.array([np.inf if hi is None else float(hi) for _, hi in bounds])
     prob = best.prob
+    prob.smooth_bounds = (lower, upper)
     with np.errstate(all="ignore"):
         res = minimize(
             lambda z: -z[4],
