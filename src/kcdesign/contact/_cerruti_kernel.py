@@ -9,6 +9,10 @@ the divisions are two reciprocals per node);
 ``tests/contact/test_traction_kernel.py`` holds the two to 1e-12 p₀ on random points and the
 peaks of the friction bound to 1e-9.
 
+The kernels use numba's ``error_model="numpy"``: a float division is not checked for a zero
+divisor (none occurs: ρ > 0 and ρ + z > 0 below the surface), which lets the loop over a ray's
+nodes run on vectors; every value is the same as under the default model.
+
 Imported by :mod:`kcdesign.contact.traction` when a traction field is first computed, so that
 importing the contact package does not import numba.
 """
@@ -23,7 +27,7 @@ from numba import njit
 _INV_2PI = 1.0 / (2.0 * math.pi)
 
 
-@njit(cache=True, nogil=True, inline="always")
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")
 def _cerruti(rx, ry, z, nu):
     """Stress (sxx, syy, szz, sxy, sxz, syz) of a unit x force at distance (rx, ry, z)."""
     x2 = rx * rx
@@ -48,7 +52,7 @@ def _cerruti(rx, ry, z, nu):
     return sxx, syy, f * z, sxy, f * rx, f * ry
 
 
-@njit(cache=True, nogil=True, inline="always")
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")
 def _inside_ray_nodes(r_hi, depth, s, ws, radius, weight):
     """Radial nodes and weights of a ray from a foot inside the contact into radius, weight
     (``traction._inside_ray_nodes``: three pieces of ``s.size`` nodes); returns their count."""
@@ -69,7 +73,7 @@ def _inside_ray_nodes(r_hi, depth, s, ws, radius, weight):
     return 3 * radial
 
 
-@njit(cache=True, nogil=True, inline="always")
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")
 def _outside_ray_nodes(r_lo, r_hi, ws, cos_s, sin_s, radius, weight):
     """Cosine-spaced radial nodes and weights of a chord [r_lo, r_hi] (a foot outside the
     contact) into radius, weight; returns their count."""
@@ -81,7 +85,7 @@ def _outside_ray_nodes(r_lo, r_hi, ws, cos_s, sin_s, radius, weight):
     return ws.size
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def tangential_tensors(x, y, z, nu, s, ws, v, wv):
     """(n, 3, 3) stress tensors of the unit traction √(1 − r²) along x at (x, y, z) (n,).
 
@@ -99,6 +103,7 @@ def tangential_tensors(x, y, z, nu, s, ws, v, wv):
     sin_s = np.sin(math.pi * s)
     radius = np.empty(3 * radial)
     weight = np.empty(3 * radial)
+    terms = np.empty((6, 3 * radial))  # a ray's nodes' area × stress components
     for f in range(n):
         cx, cy, depth = x[f], y[f], z[f]
         dist = math.hypot(cx, cy)
@@ -123,18 +128,28 @@ def tangential_tensors(x, y, z, nu, s, ws, v, wv):
                 m = _inside_ray_nodes(r_hi, depth, s, ws, radius, weight)
             else:
                 m = _outside_ray_nodes(r_lo, r_hi, ws, cos_s, sin_s, radius, weight)
-            a0 = a1 = a2 = a3 = a4 = a5 = 0.0
+            # the nodes' terms first, then their sums in node order: the first loop has no
+            # running sum, so it runs four nodes at a time (AVX2 sqrt and division are
+            # correctly rounded: the same bits), the second is the sums of one loop
             for i in range(m):
                 r = radius[i]
                 traction = math.sqrt(max((r - r_lo) * (r_hi - r), 0.0))
                 area = r * weight[i] * wtheta * traction
                 sxx, syy, szz, sxy, sxz, syz = _cerruti(-r * d0, -r * d1, depth, nu)
-                a0 += area * sxx
-                a1 += area * syy
-                a2 += area * szz
-                a3 += area * sxy
-                a4 += area * sxz
-                a5 += area * syz
+                terms[0, i] = area * sxx
+                terms[1, i] = area * syy
+                terms[2, i] = area * szz
+                terms[3, i] = area * sxy
+                terms[4, i] = area * sxz
+                terms[5, i] = area * syz
+            a0 = a1 = a2 = a3 = a4 = a5 = 0.0
+            for i in range(m):
+                a0 += terms[0, i]
+                a1 += terms[1, i]
+                a2 += terms[2, i]
+                a3 += terms[3, i]
+                a4 += terms[4, i]
+                a5 += terms[5, i]
             acc[0] += a0
             acc[1] += a1
             acc[2] += a2
