@@ -108,3 +108,75 @@ def test_blocks_of_the_sample_give_the_whole_samples_numbers(monkeypatch):
     assert np.array_equal(blocks.clearance_samples_m, whole.clearance_samples_m)
     assert whole.min_offset_m is not None
     assert whole.best_offset_m is not None
+
+
+def _plain_search(lay, errors, need, q, theta_lim):
+    """The offset search evaluating every grid point afresh (the form the θ_m memo replaces):
+    (θ_m, the θ_m evaluated in order)."""
+    asked = []
+
+    def stroke_at(theta):
+        asked.append(float(theta))
+        rotation = errors.rotation(theta)
+        rp = analysis._rotated(lay.p, *rotation)
+        delta = analysis._min_offset(lay, errors, theta, need, rotation=rotation, rotated_points=rp)
+        if delta is None:
+            return math.inf
+        side, _, bot = analysis._strokes(
+            lay, errors, delta, theta, rotation=rotation, rotated_points=rp
+        )
+        return analysis._largest_stroke(side, bot, q)
+
+    def search(limit):
+        best = (math.inf, None)
+        grid = np.linspace(-limit, limit, analysis.SEARCH_ANGLES)
+        for theta in grid:
+            s = stroke_at(theta)
+            if s < best[0]:
+                best = (s, float(theta))
+        if best[1] is None:
+            return None
+        step = grid[1] - grid[0]
+        for theta in np.linspace(best[1] - step, best[1] + step, analysis.REFINE_ANGLES):
+            s = stroke_at(theta)
+            if s < best[0]:
+                best = (s, float(theta))
+        return best[1]
+
+    theta = search(theta_lim)
+    while theta is None and theta_lim < analysis.MAX_OFFSET_FRACTION:
+        theta_lim = min(4.0 * theta_lim, analysis.MAX_OFFSET_FRACTION)
+        theta = search(theta_lim)
+    return theta, asked
+
+
+@pytest.mark.parametrize("narrow", [False, True])
+def test_the_offset_search_evaluates_a_repeated_theta_once_with_the_same_answer(
+    monkeypatch, narrow
+):
+    """A refinement (or widened) grid point that falls on an evaluated θ_m bit for bit is
+    served from the search's memo: the θ_m found is the plain search's, each θ_m is evaluated
+    once, and every other one is evaluated as before. ``narrow``: a ±θ_lim too small to
+    release, so the grid is widened (the widened grids share the memo)."""
+    pts, nrm, j = thesis_appendix_g_layout()
+    lay = analysis._validate(pts, nrm, j, BOTTOM)
+    opts = analysis.PlacementOptions(samples=5000).checked()
+    errors = analysis._sample_errors(5000, opts.sigma_xy_m, opts.sigma_theta_rad, opts.seed)
+    need, q = math.ceil(0.997 * 5000), 0.997
+    limit = analysis._search_limit(lay, opts)
+    if narrow:
+        limit = 1e-5 * limit
+    want, asked = _plain_search(lay, errors, need, q, limit)
+    assert want is not None
+    assert len(set(asked)) < len(asked)  # the plain search repeats some θ_m
+    evaluated = []
+    rotation = analysis._Errors.rotation
+
+    def counted(self, offset_rad):
+        evaluated.append(float(offset_rad))
+        return rotation(self, offset_rad)
+
+    monkeypatch.setattr(analysis._Errors, "rotation", counted)
+    got = analysis._widening_search(lay, errors, need, q, limit)
+    assert got == want
+    assert evaluated == list(dict.fromkeys(asked))  # each once, in the plain search's order

@@ -618,10 +618,22 @@ def _search_limit(lay: _Layout, opts: PlacementOptions) -> float:
     )
 
 
-def _search(lay: _Layout, errors: _Errors, need: int, q: float, theta_lim: float):
-    """Grid search over θ_m (with the smallest δ_m at each) for the smallest required stroke."""
+def _search(lay: _Layout, errors: _Errors, need: int, q: float, theta_lim: float, known=None):
+    """Grid search over θ_m (with the smallest δ_m at each) for the smallest required stroke.
+
+    ``known`` (a dict, θ_m → (stroke, δ_m)) holds the θ_m already evaluated on these errors,
+    need and q: a refinement or widened grid point that falls on one bit for bit is not
+    evaluated again (its stroke is a pure function of θ_m).
+    """
+    known = {} if known is None else known
 
     def stroke_at(theta):
+        theta = float(theta)
+        if theta not in known:
+            known[theta] = _stroke_at(theta)
+        return known[theta]
+
+    def _stroke_at(theta):
         rotation = errors.rotation(theta)
         rp = _rotated(lay.p, *rotation)  # once, for the intervals and the strokes
         delta = _min_offset(lay, errors, theta, need, rotation=rotation, rotated_points=rp)
@@ -673,10 +685,11 @@ def _widening_search(lay: _Layout, errors: _Errors, need: int, q: float, theta_l
     """:func:`_search` over ±θ_lim, widened ×4 while it finds no θ_m, up to the rotation that
     moves a contact as far as the largest shift (MAX_OFFSET_FRACTION of |p|): a layout whose
     release cone is narrow needs θ_m/δ_m near the cone's axis, which can lie outside ±8σ."""
-    theta = _search(lay, errors, need, q, theta_lim)
+    known: dict[float, tuple] = {}  # θ_m → (stroke, δ_m), shared by the widened grids
+    theta = _search(lay, errors, need, q, theta_lim, known)
     while theta is None and theta_lim < MAX_OFFSET_FRACTION:
         theta_lim = min(4.0 * theta_lim, MAX_OFFSET_FRACTION)
-        theta = _search(lay, errors, need, q, theta_lim)
+        theta = _search(lay, errors, need, q, theta_lim, known)
     return theta
 
 
