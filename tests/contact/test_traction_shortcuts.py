@@ -71,3 +71,39 @@ def test_load_ratios_with_different_stick_ratios_are_searched_apart():
     traction._tractive_von_mises(0.28, 2.2, above)
     assert traction._von_mises_at_stick.cache_info().misses == 2
     _clear()
+
+
+def _sliding_on_arrays(nu: float, mu: float):
+    """:func:`traction.sliding_contact_stress`'s search with its objective on arrays of one
+    point (``stress``), the form the one-point objective replaces: (peak, x/a, z/a)."""
+    from scipy.optimize import minimize
+
+    xs = np.linspace(-1.2, 1.2, 13) if mu else np.array([0.0])
+    zs = np.geomspace(traction.SURFACE_DEPTH, 1.0, 10)
+    gx, gz = (g.ravel() for g in np.meshgrid(xs, zs))
+    vm = traction.von_mises(traction.stress(gx, np.zeros_like(gx), gz, nu, mu))
+    best = int(np.argmax(vm))
+
+    def objective(v):
+        zz = min(max(float(v[1]), traction.SURFACE_DEPTH), 2.0)
+        xx = float(v[0]) if mu else 0.0
+        one = traction.stress(np.array([xx]), np.zeros(1), np.array([zz]), nu, mu)
+        return -float(traction.von_mises(one)[0])
+
+    res = minimize(
+        objective,
+        np.array([gx[best], gz[best]]),
+        method="Nelder-Mead",
+        options={"xatol": 1e-6, "fatol": 1e-10, "maxiter": 200},
+    )
+    x_best = float(res.x[0]) if mu else 0.0
+    z_best = min(max(float(res.x[1]), traction.SURFACE_DEPTH), 2.0)
+    return max(-float(res.fun), float(vm[best])), x_best, z_best
+
+
+@pytest.mark.parametrize(("nu", "mu"), [(0.28, 0.0), (0.3, 0.2), (0.22, 2.2)])
+def test_the_sliding_peak_search_on_one_point_is_the_array_forms(nu, mu):
+    """The Nelder–Mead objective of :func:`traction.sliding_contact_stress` evaluates one field
+    point on floats (``_stress_at``): the peak and where it is are the array form's bits."""
+    s = traction.sliding_contact_stress(1e8, nu, mu)
+    assert (s.von_mises_ratio, *s.von_mises_at) == _sliding_on_arrays(nu, mu)

@@ -349,7 +349,10 @@ def sliding_contact_stress(
     def objective(v: np.ndarray) -> float:
         zz = min(max(float(v[1]), SURFACE_DEPTH), 2.0)
         xx = float(v[0]) if mu else 0.0
-        return -float(von_mises(stress(np.array([xx]), np.zeros(1), np.array([zz]), nu, mu))[0])
+        # stress(x, 0, z, ν, μ) at the one point: _stress_at without a stuck centre is the
+        # Hertz field plus μ times the traction's, the same bits (tests/contact/
+        # test_traction_point.py), on floats instead of ~60 calls on arrays of one
+        return -float(von_mises(_stress_at(xx, zz, nu, mu, 0.0))[0])
 
     res = minimize(
         objective,
