@@ -7,6 +7,10 @@ numba cache of the layout kernel is warmed by one untimed run first. Reported pe
 - *imports*: ``import kcdesign.cli`` and the design command's modules, before any work;
 - one column per stage of :func:`kcdesign.pipeline.run_design` (its ``stage_seconds``);
 - *report*: building report.html (and its figures);
+- stages run in a forked child beside guideline one (:mod:`kcdesign.pipeline.concurrent`:
+  stability, the least sensitive layout of *accuracy*) give their wall seconds as timed in the
+  child, and their CPU seconds in the row *forked stages*; the parent's CPU column of those
+  stages is only what the parent spent on them;
 - *write*: everything else :func:`~kcdesign.pipeline.write_design` does (result.json,
   contacts.csv, fixture.glb, spec.toml);
 - *wall*: the whole process, from the outside (``kcdesign design --example NAME -o TMP
@@ -63,6 +67,10 @@ t_write_all = time.perf_counter() - t2
 cpu["write"] = max(time.process_time() - c2 - cpu["report"], 0.0)
 out = {"imports": t_imports, **result.stage_seconds, "report": t_report,
        "write": max(t_write_all - t_report, 0.0)}
+import resource  # stages forked beside guideline one (kcdesign.pipeline.concurrent): their CPU
+forked = resource.getrusage(resource.RUSAGE_CHILDREN)
+out["forked stages (CPU only)"] = 0.0
+cpu["forked stages (CPU only)"] = forked.ru_utime + forked.ru_stime
 print(json.dumps({"wall": out, "cpu": cpu}))
 """
 

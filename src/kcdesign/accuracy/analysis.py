@@ -347,9 +347,7 @@ def analyse_accuracy(table: ContactTable, options: AccuracyOptions | None = None
         )
     opts = (options or AccuracyOptions()).checked()
     p = table.points_m
-    length_scale_m = opts.length_scale_m
-    if length_scale_m is None:
-        length_scale_m = float(np.max(np.linalg.norm(p, axis=1)))
+    length_scale_m = _length_scale(table, opts)
     con, tol, thermal, notes = _rigid_contacts(table, opts, length_scale_m)
     stiff = contact_stiffnesses(
         table,
@@ -387,6 +385,29 @@ def analyse_accuracy(table: ContactTable, options: AccuracyOptions | None = None
         mass_kg=opts.mass_kg,
         notes=tuple(notes),
     )
+
+
+def point_and_thermal(
+    table: ContactTable, options: AccuracyOptions | None = None
+) -> tuple[np.ndarray, ThermalResult | None]:
+    """The point of interest (m) and the thermal result (S18) that :func:`analyse_accuracy`
+    gives for the same table and options, without its stiffness work (which needs the mounts).
+
+    Raises
+    ------
+    InputError
+        Bad numbers in ``options`` (names the flag).
+    """
+    opts = (options or AccuracyOptions()).checked()
+    _, _, thermal, _ = _rigid_contacts(table, opts, _length_scale(table, opts))
+    return opts.point_m, thermal
+
+
+def _length_scale(table: ContactTable, opts: AccuracyOptions) -> float:
+    """The options' length scale, else the farthest contact from the reference point, m."""
+    if opts.length_scale_m is not None:
+        return opts.length_scale_m
+    return float(np.max(np.linalg.norm(table.points_m, axis=1)))
 
 
 def _rigid_contacts(

@@ -27,6 +27,7 @@ from kcdesign.accuracy.analysis import (
     AccuracyResult,
     ReleaseErrors,
     analyse_accuracy,
+    point_and_thermal,
 )
 from kcdesign.accuracy.layout import (
     SENSITIVITY_TIE_RTOL,
@@ -173,6 +174,7 @@ def study_accuracy(
     *,
     mounts: DesignMounts,
     search: LayoutSearch,
+    least_sensitive: LeastSensitiveLayout | None = None,
 ) -> AccuracyStudy:
     """The accuracy stage of a design run (see the module for the mounts).
 
@@ -188,6 +190,10 @@ def study_accuracy(
         Guideline one's springs and the placement.
     search : LayoutSearch
         The side candidates and the search's margin, for the least sensitive layout.
+    least_sensitive : LeastSensitiveLayout, optional
+        That layout, when already found by :func:`least_sensitive_for_design` with the same
+        table, options and search (a design run finds it beside guideline one, whose mounts it
+        does not need); None: found here.
     """
     options, notes_before = _without_missing_cte(options)
     mount_n, mount_t = mounts.stiffness(table.roles or ())
@@ -208,7 +214,10 @@ def study_accuracy(
             "E b t / (4 L)); the nesting contact pushes with a constant force"
         )
     analysis = _with_notes(analysis, notes)
-    chosen, best = _compare_layouts(table, analysis, options.position_sd_m, search)
+    scoring = _scoring(analysis.point_m, analysis.thermal, options.position_sd_m, search)
+    if least_sensitive is None:
+        least_sensitive = _least_sensitive(table, scoring, search)
+    chosen, best = _compare_layouts(table, scoring, search, least_sensitive)
     return AccuracyStudy(analysis=analysis, chosen=chosen, least_sensitive=best)
 
 
@@ -228,20 +237,58 @@ def _without_missing_cte(options: AccuracyOptions) -> tuple[AccuracyOptions, lis
     return dataclasses.replace(options, delta_t_k=0.0), [note]
 
 
-def _compare_layouts(
-    table: ContactTable, analysis: AccuracyResult, position_sd_m: float, search: LayoutSearch
-) -> tuple[LayoutAccuracy, LeastSensitiveLayout]:
-    """The chosen side layout's sensitivity, Q and ε, and the least sensitive alternative."""
-    thermal = analysis.thermal
+def least_sensitive_for_design(
+    table: ContactTable, options: AccuracyOptions, search: LayoutSearch
+) -> LeastSensitiveLayout:
+    """The least sensitive side layout (S19) that :func:`study_accuracy` finds for the same
+    table, options and search.
+
+    It needs no mounts: only the candidates, the supports, the point of interest and the CTE
+    mismatch. So a design run finds it in a second process while guideline one sizes the
+    springs (:mod:`kcdesign.pipeline.concurrent`), and passes it to :func:`study_accuracy`.
+    """
+    options, _ = _without_missing_cte(options)
+    point, thermal = point_and_thermal(table, options)
+    return _least_sensitive(table, _scoring(point, thermal, options.position_sd_m, search), search)
+
+
+def _scoring(
+    point_m: np.ndarray, thermal: Any, position_sd_m: float, search: LayoutSearch
+) -> LayoutScoring:
+    """How side layouts are scored: the point of interest, σ, the CTE mismatch (0 without a
+    thermal result or without both CTEs), the search's L_ref."""
     mismatch = 0.0
     if thermal is not None and math.isfinite(thermal.mismatch_per_k):
         mismatch = thermal.mismatch_per_k
+    return LayoutScoring(point_m, position_sd_m, mismatch, search.torque_length_m)
+
+
+def _least_sensitive(
+    table: ContactTable, scoring: LayoutScoring, search: LayoutSearch
+) -> LeastSensitiveLayout:
+    """The search over the side candidates, on the table's supports."""
+    return find_least_sensitive_layout(
+        search.candidate_points_m,
+        search.candidate_normals,
+        table.points_m[table.indices("bottom")],
+        scoring=scoring,
+        margin=search.margin,
+        body=search.body,
+        mesh=search.mesh,
+    )
+
+
+def _compare_layouts(
+    table: ContactTable,
+    scoring: LayoutScoring,
+    search: LayoutSearch,
+    best: LeastSensitiveLayout,
+) -> tuple[LayoutAccuracy, LeastSensitiveLayout]:
+    """The chosen side layout's sensitivity, Q and ε, and the least sensitive alternative."""
     nest = table.indices("nesting")
     side = [*nest, *table.indices("side")]
     bottom = table.points_m[table.indices("bottom")]
-    point = analysis.point_m
     chosen_indices = side if search.chosen_indices is None else search.chosen_indices
-    scoring = LayoutScoring(point, position_sd_m, mismatch, search.torque_length_m)
     chosen = layout_accuracy(
         table.points_m[side],
         table.normals[side],
@@ -249,15 +296,6 @@ def _compare_layouts(
         bottom,
         indices=tuple(int(i) for i in chosen_indices),
         scoring=scoring,
-    )
-    best = find_least_sensitive_layout(
-        search.candidate_points_m,
-        search.candidate_normals,
-        bottom,
-        scoring=scoring,
-        margin=search.margin,
-        body=search.body,
-        mesh=search.mesh,
     )
     alt = best.best
     if (

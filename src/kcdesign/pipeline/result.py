@@ -177,19 +177,7 @@ class DesignResult:
     @property
     def contact_list(self) -> tuple[Contact, ...]:
         """The seven contacts C1…C7: the four side contacts, then the three supports."""
-        lay, sup = self.layout, self.contacts.supports
-        roles = ["nesting" if i == lay.nesting_index else "side" for i in lay.indices]
-        roles += ["bottom"] * len(sup.indices)
-        points = [*lay.points_m, *sup.points_m]
-        normals = [*lay.normals, *([BOTTOM_NORMAL] * len(sup.indices))]
-        forces = [*lay.forces_n, *sup.loads_n]
-        indices = [*lay.indices, *sup.indices]
-        return tuple(
-            Contact(name, role, int(i), p, n, float(f))
-            for name, role, i, p, n, f in zip(
-                contact_names(len(roles)), roles, indices, points, normals, forces, strict=True
-            )
-        )
+        return contact_list(self.contacts)
 
     def contact_rows(self) -> list[dict[str, Any]]:
         """:attr:`contact_list` as dicts: name, role, index, position_m, normal, force_n."""
@@ -249,3 +237,22 @@ class DesignResult:
             "stage_seconds": dict(self.stage_seconds),
             "spec": spec_to_dict(self.spec),
         }
+
+
+def contact_list(contacts: ContactDesign) -> tuple[Contact, ...]:
+    """The seven contacts C1…C7 of a layout stage's result: the four side contacts (nesting
+    and side roles), then the three supports (:attr:`DesignResult.contact_list`)."""
+    lay, sup = contacts.side.best, contacts.supports
+    assert lay is not None  # run_design raises InfeasibleDesign otherwise
+    roles = ["nesting" if i == lay.nesting_index else "side" for i in lay.indices]
+    roles += ["bottom"] * len(sup.indices)
+    points = [*lay.points_m, *sup.points_m]
+    normals = [*lay.normals, *([BOTTOM_NORMAL] * len(sup.indices))]
+    forces = [*lay.forces_n, *sup.loads_n]
+    indices = [*lay.indices, *sup.indices]
+    return tuple(
+        Contact(name, role, int(i), p, n, float(f))
+        for name, role, i, p, n, f in zip(
+            contact_names(len(roles)), roles, indices, points, normals, forces, strict=True
+        )
+    )

@@ -27,6 +27,7 @@ from typing import Any
 
 import numpy as np
 
+from kcdesign.accuracy.layout import LeastSensitiveLayout
 from kcdesign.accuracy.stage import AccuracyStudy
 from kcdesign.errors import InfeasibleDesign
 from kcdesign.geometry import Candidates, Part
@@ -34,9 +35,10 @@ from kcdesign.layout.coupled import ContactDesign
 from kcdesign.layout.freedom import detect_free_rotation
 from kcdesign.materials import Material
 from kcdesign.pipeline import checks as _checks
+from kcdesign.pipeline import concurrent
 from kcdesign.pipeline.hints import spec_key_hints
 from kcdesign.pipeline.options import DesignOptions
-from kcdesign.pipeline.result import CarrierStudy, DesignResult, GuidelineOneResult
+from kcdesign.pipeline.result import CarrierStudy, DesignResult, GuidelineOneResult, contact_list
 from kcdesign.pipeline.stages import (
     SearchProgress,
     accuracy_stage,
@@ -45,6 +47,7 @@ from kcdesign.pipeline.stages import (
     design_layout,
     exposed_areas,
     guideline_one_stage,
+    least_sensitive_stage,
     part_from_spec,
     seating_stage,
     stability_stage,
@@ -124,6 +127,33 @@ def _geometry(
     return part, candidates, warnings
 
 
+#: What a run computes beside guideline one: the stability check and the least sensitive
+#: layout, each with its wall seconds (:func:`_beside`).
+_Beside = tuple[StabilityResult, float, LeastSensitiveLayout, float]
+
+
+def _beside(
+    spec: DesignSpec, geometry: tuple[Part, Candidates], contacts: ContactDesign, total: float
+) -> concurrent.Pending[_Beside]:
+    """Stability and the least sensitive layout for these contacts, started in a second
+    process where one may be forked (:mod:`kcdesign.pipeline.concurrent`), else run now.
+
+    Neither needs guideline one (no springs, no release offsets), so they run while it does.
+    """
+    part, candidates = geometry
+
+    def work() -> _Beside:
+        t0 = time.perf_counter()
+        stab = stability_stage(spec, contacts, total)
+        t1 = time.perf_counter()
+        least = least_sensitive_stage(
+            spec, part, candidates, contacts, contact_list(contacts), total
+        )
+        return stab, t1 - t0, least, time.perf_counter() - t1
+
+    return concurrent.start(work)
+
+
 def _layout_and_guideline_one(
     spec: DesignSpec,
     geometry: tuple[Part, Candidates],
@@ -131,12 +161,13 @@ def _layout_and_guideline_one(
     stage: _Stage,
     warnings: list[str],
     search_progress: SearchProgress | None,
-) -> tuple[DesignSpec, ContactDesign, GuidelineOneResult, float]:
+) -> tuple[DesignSpec, ContactDesign, GuidelineOneResult, float, concurrent.Pending[_Beside]]:
     """Stages 3–4: the layout and guideline one at the spec's carrier mass; when no suspension
     exists and the spec fixes no carrier, both again with the smallest carrier that makes one.
 
-    Returns the spec as used (release offsets adopted), the contacts, guideline one and the
-    added mass, kg.
+    Returns the spec as used (release offsets adopted), the contacts, guideline one, the added
+    mass (kg) and the stability and least sensitive layout of these contacts (:func:`_beside`:
+    started before guideline one, pending; the caller collects or cancels it).
     """
     part, candidates = geometry
     part_mass = float(part.mass_kg)
@@ -155,20 +186,27 @@ def _layout_and_guideline_one(
         )
 
     contacts = stage("layout", lambda: layout(part_mass + added))
-    spec, g1 = stage("guideline one", lambda: guideline_one(spec, contacts, added))
-    smallest = g1.suspension.smallest_added_mass_kg
-    if given is None and not g1.suspension.feasible and smallest is not None:
-        added = float(smallest)
-        warnings.append(
-            f"No suspension exists for the part alone ({part_mass * 1e3:.4g} g): the design "
-            f"adds the smallest carrier that makes one, {added * 1e3:.4g} g, and recomputes the "
-            "layout's forces with it."
-        )
-        contacts = stage("layout (with carrier)", lambda: layout(part_mass + added))
-        spec, g1 = stage(
-            "guideline one (with carrier)", lambda: guideline_one(spec, contacts, added)
-        )
-    return spec, contacts, g1, added
+    beside = _beside(spec, geometry, contacts, part_mass + added)
+    try:
+        spec, g1 = stage("guideline one", lambda: guideline_one(spec, contacts, added))
+        smallest = g1.suspension.smallest_added_mass_kg
+        if given is None and not g1.suspension.feasible and smallest is not None:
+            beside.cancel()  # for the contacts without the carrier
+            added = float(smallest)
+            warnings.append(
+                f"No suspension exists for the part alone ({part_mass * 1e3:.4g} g): the "
+                f"design adds the smallest carrier that makes one, {added * 1e3:.4g} g, and "
+                "recomputes the layout's forces with it."
+            )
+            contacts = stage("layout (with carrier)", lambda: layout(part_mass + added))
+            beside = _beside(spec, geometry, contacts, part_mass + added)
+            spec, g1 = stage(
+                "guideline one (with carrier)", lambda: guideline_one(spec, contacts, added)
+            )
+    except BaseException:
+        beside.cancel()
+        raise
+    return spec, contacts, g1, added, beside
 
 
 def _wear(
@@ -253,15 +291,31 @@ def run_design(
             progress(name, timings[name])
         return out
 
+    def record(name: str, seconds: float) -> None:  # a stage timed in the second process
+        timings[name] = seconds
+        if progress is not None:
+            progress(name, seconds)
+
     material = options.part_material
     part, candidates, warnings = _geometry(spec, stage, geometry)
-    spec, contacts, g1, added = _layout_and_guideline_one(
+    spec, contacts, g1, added, beside = _layout_and_guideline_one(
         spec, (part, candidates), material, stage, warnings, search_progress
     )
-    carrier_studies = _carrier_studies(spec, part, contacts, g1, added)
-    total = float(part.mass_kg) + added
-    stab = stage("stability", lambda: stability_stage(spec, contacts, total))
-    wear = stage("wear", lambda: _wear(spec, part, contacts, g1, total))
+    try:
+        carrier_studies = _carrier_studies(spec, part, contacts, g1, added)
+        total = float(part.mass_kg) + added
+        wear = stage("wear", lambda: _wear(spec, part, contacts, g1, total))
+        seating = stage(
+            "seating",
+            lambda: seating_stage(
+                options, contact_list(contacts), contacts.indenter.radius_m, g1.suspension, total
+            ),
+        )
+        stab, stab_seconds, least, least_seconds = beside.result()
+    except BaseException:
+        beside.cancel()
+        raise
+    record("stability", stab_seconds)
     result = DesignResult(
         spec=spec,
         part=part,
@@ -277,24 +331,16 @@ def run_design(
         warnings=tuple(spec_key_hints(w) for w in warnings),  # a spec's words, not flags
         stage_seconds=timings,
     )
-    seating = stage(
-        "seating",
-        lambda: seating_stage(
-            options,
-            result.contact_list,
-            contacts.indenter.radius_m,
-            g1.suspension,
-            total,
-        ),
-    )
     wear = wear_with_microslip(wear, seating, indenter_radius_m=contacts.indenter.radius_m)
     checks = _checks.with_seating_checks(result.checks, seating, g1.suspension)
     result = dataclasses.replace(result, seating=seating, wear=wear, checks=checks)
-    # Stage 8 reads the contacts as the result names them (C1…C7); timings is shared.
-    accuracy = stage(
-        "accuracy",
-        lambda: _in_spec_words(
-            accuracy_stage(spec, part, candidates, contacts, result.contact_list, g1, total)
-        ),
+    # Stage 8 reads the contacts as the result names them (C1…C7); timings is shared. Its
+    # seconds include the least sensitive layout's, found beside guideline one.
+    t0 = time.perf_counter()
+    accuracy = _in_spec_words(
+        accuracy_stage(
+            spec, part, candidates, contacts, result.contact_list, g1, total, least_sensitive=least
+        )
     )
+    record("accuracy", time.perf_counter() - t0 + least_seconds)
     return dataclasses.replace(result, accuracy=accuracy, stage_seconds=timings)

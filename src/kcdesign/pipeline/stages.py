@@ -19,7 +19,14 @@ from typing import Any
 import numpy as np
 
 from kcdesign.accuracy.analysis import AccuracyOptions
-from kcdesign.accuracy.stage import AccuracyStudy, DesignMounts, LayoutSearch, study_accuracy
+from kcdesign.accuracy.layout import LeastSensitiveLayout
+from kcdesign.accuracy.stage import (
+    AccuracyStudy,
+    DesignMounts,
+    LayoutSearch,
+    least_sensitive_for_design,
+    study_accuracy,
+)
 from kcdesign.constants import STANDARD_GRAVITY
 from kcdesign.contact.indenter import PinReach, pin_reach
 from kcdesign.contact.traction_limit import TractionStressRule
@@ -33,7 +40,7 @@ from kcdesign.geometry import (
     read_part,
     unit_scale,
 )
-from kcdesign.geometry.contacts import contact_names
+from kcdesign.geometry.contacts import ContactTable, contact_names
 from kcdesign.geometry.contacts import contact_table as contact_table  # the one builder
 from kcdesign.layout.coupled import ContactDesign, ContactProblem, IndenterChoice, solve_contacts
 from kcdesign.layout.freedom import detect_free_rotation
@@ -587,41 +594,80 @@ def accuracy_stage(
     contact_list: Sequence[Contact],
     g1: GuidelineOneResult,
     total_mass_kg: float,
+    *,
+    least_sensitive: LeastSensitiveLayout | None = None,
 ) -> AccuracyStudy:
     """Stage 7: exact constraint, tolerances, temperature, stiffness, modes, repeatability and
     the least sensitive layout (SPEC S16–S19; :func:`kcdesign.accuracy.stage.study_accuracy`).
 
     The carrier is the suspension's material; the part with its carrier has the part's mass
     distribution scaled to the total mass (the carrier's own inertia is not known).
+    ``least_sensitive`` is :func:`least_sensitive_stage`'s result for the same inputs, when a
+    run found it already (beside guideline one); None: found here.
     """
+    table, options, search = _accuracy_inputs(
+        spec, part, candidates, contacts, contact_list, total_mass_kg
+    )
+    s = g1.suspension
+    return study_accuracy(
+        table,
+        options,
+        mounts=DesignMounts(s.side_spring, s.bottom_spring, g1.placement),
+        search=search,
+        least_sensitive=least_sensitive,
+    )
+
+
+def least_sensitive_stage(
+    spec: DesignSpec,
+    part: Part,
+    candidates: Candidates,
+    contacts: ContactDesign,
+    contact_list: Sequence[Contact],
+    total_mass_kg: float,
+) -> LeastSensitiveLayout:
+    """The accuracy stage's least sensitive side layout (S19), which needs no springs
+    (:func:`kcdesign.accuracy.stage.least_sensitive_for_design`): the same value
+    :func:`accuracy_stage` finds itself when not given it."""
+    return least_sensitive_for_design(
+        *_accuracy_inputs(spec, part, candidates, contacts, contact_list, total_mass_kg)
+    )
+
+
+def _accuracy_inputs(
+    spec: DesignSpec,
+    part: Part,
+    candidates: Candidates,
+    contacts: ContactDesign,
+    contact_list: Sequence[Contact],
+    total_mass_kg: float,
+) -> tuple[ContactTable, AccuracyOptions, LayoutSearch]:
+    """The accuracy stage's contact table, options (no mounts yet) and layout search."""
     assert contacts.indenter is not None
     options = DesignOptions.from_spec(spec)
     inertia = part.inertia_kg_m2
     if inertia is not None and part.mass_kg:
         inertia = np.asarray(inertia, dtype=float) * (total_mass_kg / float(part.mass_kg))
-    s = g1.suspension
-    return study_accuracy(
-        contact_table(contact_list, contacts.indenter.radius_m),
-        AccuracyOptions(
-            part_material=spec.part.material,
-            carrier_material=spec.suspension.material,
-            indenter_material=spec.indenter.material,
-            mass_kg=total_mass_kg,
-            inertia_kg_m2=inertia,
-        ),
-        mounts=DesignMounts(s.side_spring, s.bottom_spring, g1.placement),
-        search=LayoutSearch(
-            candidate_points_m=candidates.side_points_m,
-            candidate_normals=candidates.side_normals,
-            margin=spec.layout.margin,
-            torque_length_m=options.layout["torque_length_m"],
-            body=contacts.body,
-            mesh=part.mesh,
-            chosen_indices=[
-                c.index for role in ("nesting", "side") for c in contact_list if c.role == role
-            ],
-        ),
+    table = contact_table(contact_list, contacts.indenter.radius_m)
+    accuracy_options = AccuracyOptions(
+        part_material=spec.part.material,
+        carrier_material=spec.suspension.material,
+        indenter_material=spec.indenter.material,
+        mass_kg=total_mass_kg,
+        inertia_kg_m2=inertia,
     )
+    search = LayoutSearch(
+        candidate_points_m=candidates.side_points_m,
+        candidate_normals=candidates.side_normals,
+        margin=spec.layout.margin,
+        torque_length_m=options.layout["torque_length_m"],
+        body=contacts.body,
+        mesh=part.mesh,
+        chosen_indices=[
+            c.index for role in ("nesting", "side") for c in contact_list if c.role == role
+        ],
+    )
+    return table, accuracy_options, search
 
 
 def seating_stage(

@@ -1,0 +1,263 @@
+"""Stages that run side by side: a pure stage function in a forked child process, or inline.
+
+A design run's stages after the layout do not all depend on each other: the stability check
+needs the contacts only, guideline one needs them too, and the least sensitive layout needs the
+candidates and the supports. On a machine with two cores the run is faster when one of those
+goes to a second process while the others run here (the stages hold the GIL, so threads would
+not help). :func:`start` does that with ``os.fork``: the child inherits this process as it is
+(modules imported, numba's kernels loaded, the inputs in memory, nothing pickled on the way in),
+runs one function, sends back its pickled result through a pipe and ends with ``os._exit``;
+:meth:`Pending.result` reads it. The result is bit for bit what the same call gives inline: the
+child runs the same code on the same bytes (``tests/pipeline/test_concurrent.py`` compares whole
+design results run both ways).
+
+The child is forked only where that is safe; otherwise the function runs inline at
+:func:`start` and :meth:`Pending.result` returns its value (the order of a serial run):
+
+- on Linux only (macOS forks badly once system frameworks run threads; Windows has no fork);
+- from the main thread while it is the process's only Python thread: a lock that another thread
+  holds at the fork stays locked forever in the child (a Dask worker, a GUI, a caller's thread
+  pool all run inline);
+- when this process may use more than one CPU (``os.sched_getaffinity``);
+- unless ``KCDESIGN_FORK=0`` is set in the environment (a debugger, a profiler that follows one
+  process).
+
+A child that ends without a result (killed, out of memory, a value or exception that does not
+pickle) is not an error of the design: its function is run again inline, so the run still ends
+with the serial answer. An exception raised
+by the function in the child is raised again by :meth:`Pending.result`, with its message.
+The child ignores Ctrl-C (the parent's handlers decide: :mod:`kcdesign.interrupt`) and is
+killed by :meth:`Pending.cancel` when the parent stops early.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import ctypes
+import os
+import pickle
+import signal
+import sys
+import threading
+import time
+from collections.abc import Callable
+from typing import Generic, TypeVar
+
+T = TypeVar("T")
+
+#: Set to ``0`` to run every stage in this process (read at each :func:`start`).
+ENV_VAR = "KCDESIGN_FORK"
+
+
+def fork_allowed() -> bool:
+    """A child may be forked here now (see the module's list)."""
+    if os.environ.get(ENV_VAR, "").strip() == "0":
+        return False
+    if not sys.platform.startswith("linux") or not hasattr(os, "fork"):
+        return False
+    if threading.current_thread() is not threading.main_thread():
+        return False
+    if threading.active_count() > 1:
+        return False
+    try:
+        return len(os.sched_getaffinity(0)) > 1
+    except (AttributeError, OSError):  # pragma: no cover - Linux always has it
+        return (os.cpu_count() or 1) > 1
+
+
+class Pending(Generic[T]):
+    """The result of :func:`start`: ready now (inline) or when the child has sent it."""
+
+    def __init__(
+        self,
+        fn: Callable[[], T],
+        *,
+        pid: int | None = None,
+        fd: int | None = None,
+        value: T | None = None,
+        seconds: float = 0.0,
+        restore: Callable[[], None] | None = None,
+    ):
+        self._fn = fn
+        self._restore = restore  # the parent's BLAS threads, given back when the child is done
+        self.pid = pid  # the child's process id; None when the function ran inline
+        self._fd = fd
+        self._value = value
+        self._done = pid is None
+        #: Wall seconds of the function itself (in the child, or inline).
+        self.seconds = seconds
+
+    @property
+    def forked(self) -> bool:
+        """The function runs (or ran) in a child process."""
+        return self.pid is not None
+
+    def result(self) -> T:
+        """The function's value (waits for the child); raises what the function raised."""
+        if self._done:
+            return self._value  # type: ignore[return-value]
+        data = self._read_all()
+        self._reap()
+        self._done = True
+        self._give_back()
+        try:
+            kind, payload, seconds = pickle.loads(data)
+        except Exception:  # no complete message (the child died: a signal, out of memory)
+            t0 = time.perf_counter()
+            self._value = self._fn()
+            self.seconds = time.perf_counter() - t0
+            return self._value
+        self.seconds = seconds
+        if kind == "error":
+            raise payload
+        self._value = payload
+        return payload
+
+    def cancel(self) -> None:
+        """Stop a child still running (no result is wanted); nothing when done or inline."""
+        if self._done:
+            return
+        self._done = True
+        assert self.pid is not None
+        with contextlib.suppress(ProcessLookupError):  # it ended by itself just now
+            os.kill(self.pid, signal.SIGKILL)
+        self._close()
+        self._reap()
+        self._give_back()
+
+    def _give_back(self) -> None:
+        if self._restore is not None:
+            self._restore()
+            self._restore = None
+
+    def _read_all(self) -> bytes:
+        assert self._fd is not None
+        chunks = []
+        try:
+            while chunk := os.read(self._fd, 1 << 20):
+                chunks.append(chunk)
+        finally:
+            self._close()
+        return b"".join(chunks)
+
+    def _close(self) -> None:
+        if self._fd is not None:
+            os.close(self._fd)
+            self._fd = None
+
+    def _reap(self) -> int:
+        assert self.pid is not None
+        while True:
+            try:
+                return os.waitpid(self.pid, 0)[1]
+            except ChildProcessError:  # reaped elsewhere (a SIGCHLD handler)
+                return 0
+            except InterruptedError:  # pragma: no cover - PEP 475 retries already
+                continue
+
+
+#: The thread-count functions of the OpenBLAS builds numpy and scipy ship (their symbols carry
+#: the build's prefix and, for numpy's 64-bit-integer build, a suffix).
+_BLAS_PREFIXES = ("scipy_openblas", "openblas")
+_BLAS_SUFFIXES = ("64_", "")
+
+
+def _openblas_libraries() -> list[tuple[Callable[[], int], Callable[[int], None]]]:
+    """(get, set) of the thread count of every OpenBLAS loaded in this process (Linux)."""
+    paths = set()
+    try:
+        with open("/proc/self/maps", encoding="utf-8", errors="replace") as maps:
+            for line in maps:
+                fields = line.split()
+                if len(fields) >= 6 and "openblas" in fields[5].rsplit("/", 1)[-1].lower():
+                    paths.add(fields[5])
+    except OSError:
+        return []
+    found = []
+    for path in sorted(paths):
+        try:
+            lib = ctypes.CDLL(path)
+        except OSError:
+            continue
+        for prefix in _BLAS_PREFIXES:
+            for suffix in _BLAS_SUFFIXES:
+                get = getattr(lib, f"{prefix}_get_num_threads{suffix}", None)
+                put = getattr(lib, f"{prefix}_set_num_threads{suffix}", None)
+                if get is not None and put is not None:
+                    put.argtypes = [ctypes.c_int]
+                    found.append((get, put))
+                    break
+            else:
+                continue
+            break
+    return found
+
+
+def single_blas_thread() -> Callable[[], None]:
+    """Put every OpenBLAS of this process on one thread; returns the function that puts them
+    back as they were.
+
+    While two processes run stages side by side on two cores, each OpenBLAS's helper threads
+    spin between calls and take the other process's core: guideline one took 0.58 s instead of
+    0.35 s beside the forked stability stage on this machine's two cores. The stages' matrices
+    are small (six columns), so one BLAS thread costs them nothing.
+    """
+    libraries = _openblas_libraries()
+    before = [get() for get, _ in libraries]
+    for _, put in libraries:
+        put(1)
+
+    def restore() -> None:
+        for (_, put), n in zip(libraries, before, strict=True):
+            put(n)
+
+    return restore
+
+
+def start(fn: Callable[[], T]) -> Pending[T]:
+    """Run ``fn()`` in a forked child where :func:`fork_allowed`, else now, inline.
+
+    ``fn`` must be a pure function of data this process already holds: what it changes in the
+    child's memory is lost, and only its return value (pickled) comes back. It must not print.
+    """
+    if not fork_allowed():
+        t0 = time.perf_counter()
+        value = fn()
+        return Pending(fn, value=value, seconds=time.perf_counter() - t0)
+    for stream in (sys.stdout, sys.stderr):  # the child must not write the parent's buffer again
+        with contextlib.suppress(AttributeError, OSError, ValueError):
+            stream.flush()
+    restore = single_blas_thread()  # in both processes while they share the cores
+    read_fd, write_fd = os.pipe()
+    pid = os.fork()
+    if pid == 0:  # the child: run, send, end; never return into the caller's code
+        try:
+            os.close(read_fd)
+            signal.signal(signal.SIGINT, signal.SIG_IGN)
+            signal.signal(signal.SIGTERM, signal.SIG_DFL)
+            _child(fn, write_fd)
+        finally:
+            os._exit(0)
+    os.close(write_fd)
+    return Pending(fn, pid=pid, fd=read_fd, restore=restore)
+
+
+def _child(fn: Callable[[], object], write_fd: int) -> None:
+    """In the child: ``fn()``'s value or exception, pickled, into ``write_fd``."""
+    t0 = time.perf_counter()
+    try:
+        message = ("ok", fn(), time.perf_counter() - t0)
+    except BaseException as exc:  # every error goes back to the parent
+        message = ("error", exc, time.perf_counter() - t0)
+    try:
+        data = pickle.dumps(message, protocol=pickle.HIGHEST_PROTOCOL)
+    except Exception:  # an unpicklable value or exception: send nothing, the parent reruns
+        data = b""
+    view = memoryview(data)
+    try:
+        while view:
+            view = view[os.write(write_fd, view) :]
+    except OSError:  # the parent is gone or cancelled this child
+        pass
+    finally:
+        os.close(write_fd)
