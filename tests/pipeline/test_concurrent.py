@@ -63,10 +63,12 @@ def test_fork_cases_in_a_fresh_process():
 
         def bad():
             raise InputError("[layout] margin must be positive", parameter="margin")
-        try:
-            concurrent.start(bad).result()
-        except InputError as exc:
-            out["error"] = str(exc)
+        e = concurrent.start(bad)
+        for _ in range(2):  # raised again by every call
+            try:
+                e.result()
+            except InputError as exc:
+                out.setdefault("error", []).append(str(exc))
 
         def dies_in_the_child():
             if os.getpid() != parent:
@@ -104,7 +106,7 @@ def test_fork_cases_in_a_fresh_process():
         "forked": True,
         "child_pid_differs": True,
         "big": True,
-        "error": "[layout] margin must be positive",
+        "error": ["[layout] margin must be positive"] * 2,
         "died": [True, "inline"],
         "unpicklable": "inline",
         "reaped": True,

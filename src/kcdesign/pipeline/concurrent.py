@@ -39,7 +39,6 @@ import pickle
 import signal
 import sys
 import threading
-import time
 from collections.abc import Callable
 from typing import Generic, TypeVar
 
@@ -75,7 +74,6 @@ class Pending(Generic[T]):
         pid: int | None = None,
         fd: int | None = None,
         value: T | None = None,
-        seconds: float = 0.0,
         restore: Callable[[], None] | None = None,
     ):
         self._fn = fn
@@ -83,9 +81,8 @@ class Pending(Generic[T]):
         self.pid = pid  # the child's process id; None when the function ran inline
         self._fd = fd
         self._value = value
+        self._error: BaseException | None = None
         self._done = pid is None
-        #: Wall seconds of the function itself (in the child, or inline).
-        self.seconds = seconds
 
     @property
     def forked(self) -> bool:
@@ -94,24 +91,22 @@ class Pending(Generic[T]):
 
     def result(self) -> T:
         """The function's value (waits for the child); raises what the function raised."""
-        if self._done:
-            return self._value  # type: ignore[return-value]
-        data = self._read_all()
-        self._reap()
-        self._done = True
-        self._give_back()
-        try:
-            kind, payload, seconds = pickle.loads(data)
-        except Exception:  # no complete message (the child died: a signal, out of memory)
-            t0 = time.perf_counter()
-            self._value = self._fn()
-            self.seconds = time.perf_counter() - t0
-            return self._value
-        self.seconds = seconds
-        if kind == "error":
-            raise payload
-        self._value = payload
-        return payload
+        if not self._done:
+            data = self._read_all()
+            self._reap()
+            self._done = True
+            self._give_back()
+            try:
+                kind, payload = pickle.loads(data)
+            except Exception:  # no complete message (the child died: a signal, out of memory)
+                kind, payload = "ok", self._fn()
+            if kind == "error":
+                self._error = payload
+            else:
+                self._value = payload
+        if self._error is not None:
+            raise self._error
+        return self._value  # type: ignore[return-value]
 
     def cancel(self) -> None:
         """Stop a child still running (no result is wanted); nothing when done or inline."""
@@ -221,9 +216,7 @@ def start(fn: Callable[[], T]) -> Pending[T]:
     child's memory is lost, and only its return value (pickled) comes back. It must not print.
     """
     if not fork_allowed():
-        t0 = time.perf_counter()
-        value = fn()
-        return Pending(fn, value=value, seconds=time.perf_counter() - t0)
+        return Pending(fn, value=fn())
     for stream in (sys.stdout, sys.stderr):  # the child must not write the parent's buffer again
         with contextlib.suppress(AttributeError, OSError, ValueError):
             stream.flush()
@@ -244,11 +237,10 @@ def start(fn: Callable[[], T]) -> Pending[T]:
 
 def _child(fn: Callable[[], object], write_fd: int) -> None:
     """In the child: ``fn()``'s value or exception, pickled, into ``write_fd``."""
-    t0 = time.perf_counter()
     try:
-        message = ("ok", fn(), time.perf_counter() - t0)
+        message = ("ok", fn())
     except BaseException as exc:  # every error goes back to the parent
-        message = ("error", exc, time.perf_counter() - t0)
+        message = ("error", exc)
     try:
         data = pickle.dumps(message, protocol=pickle.HIGHEST_PROTOCOL)
     except Exception:  # an unpicklable value or exception: send nothing, the parent reruns
