@@ -39,7 +39,9 @@ try:  # as the program does (kcdesign.cli.main): cascadio only when a STEP file 
     from kcdesign import deferred
     deferred.defer("cascadio")
 except ImportError:  # a tree from before kcdesign.deferred (--src)
-    pass
+    deferred = None
+if hasattr(deferred, "defer_unused"):  # and what a run never uses (older --src trees: not)
+    deferred.defer_unused()
 from kcdesign.cli import design as _cli_design  # noqa: F401
 try:
     from kcdesign.pipeline import run_design, write_design, build_report

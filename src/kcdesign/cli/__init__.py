@@ -113,6 +113,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     """
     if argv is None:
         deferred.defer("cascadio")  # before anything imports trimesh
+        deferred.defer_unused()  # and what a run never uses (numpy.f2py, networkx, cffi, ...)
     status = _main(argv)
     if argv is None:
         _end_process(status)
