@@ -267,10 +267,12 @@ _WITHOUT_LOADING = frozenset({"__spec__", "__name__", "__class__"})
 class _LazyModule(ModuleType):
     """A module whose code runs at the first use of an attribute (other than its spec).
 
-    The code runs once, under a lock: another thread that uses the module meanwhile waits; the
-    module's own code (and its submodules' imports) reads its attributes as usual. If the code
-    raises, the module is removed from ``sys.modules`` (as a failed import is) and the error is
-    the caller's.
+    The code runs once, under a lock (as Python 3.12's ``importlib.util.LazyLoader`` does):
+    another thread that uses the module meanwhile waits; the module's own code (and its
+    submodules' imports) reads its attributes as usual. If the code raises, the module is removed
+    from ``sys.modules`` (as a failed import is) and the error is the caller's. Not guarded
+    against: two threads that first use the same lazy package while one of them imports a
+    submodule of it (each would wait for the other's lock) — nothing in a run uses these modules.
     """
 
     def __getattribute__(self, attr: str):

@@ -17,8 +17,11 @@ When :func:`main` is the program (called without ``argv``: the ``kcdesign`` cons
 (OpenCASCADE, +34 MB and 0.1–0.3 s) at start-up: :func:`kcdesign.deferred.defer` marks it not
 importable, so trimesh registers no STEP loader of its own in this process, and kcdesign's STEP
 reader (:func:`kcdesign.geometry.cad.load_step`, the same tessellation) imports it when a STEP
-file is read. A caller that passes ``argv`` (a test, a script, a notebook) runs in its own
-process and its trimesh is left as it is.
+file is read. Likewise it keeps modules a run never uses from executing although numpy, scipy,
+trimesh and numba import them (numpy.f2py, numpy.testing, networkx, cffi, ...:
+:func:`kcdesign.deferred.defer_unused`, ≈ 0.3 CPU-s); each runs when something uses it. A
+caller that passes ``argv`` (a test, a script, a notebook) runs in its own process and its
+imports are left as they are.
 
 The program's process also ends without the interpreter's teardown: once the command has
 finished, its output is flushed and the exit handlers (:mod:`atexit`, the finalizers of
