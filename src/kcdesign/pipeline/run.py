@@ -49,6 +49,7 @@ from kcdesign.pipeline.stages import (
     guideline_one_stage,
     least_sensitive_stage,
     part_from_spec,
+    placement_stage,
     seating_stage,
     stability_stage,
     study_wear_from_spec,
@@ -180,10 +181,13 @@ def _layout_and_guideline_one(
         )
 
     def guideline_one(sp: DesignSpec, cd: ContactDesign, m_add: float):
-        g = guideline_one_stage(sp, part, cd, added_mass_kg=m_add)
-        return adopt_release_offsets(
-            sp, g, warnings, lambda s2: guideline_one_stage(s2, part, cd, added_mass_kg=m_add)
-        )
+        # the springs are sized once, with the offsets the run adopts
+        placement = placement_stage(sp, part, cd)
+        adopted = adopt_release_offsets(sp, placement, warnings)
+        if adopted is not sp:  # analysed again with them (served from the search's memo)
+            placement = None
+        g = guideline_one_stage(adopted, part, cd, added_mass_kg=m_add, placement=placement)
+        return adopted, g
 
     contacts = stage("layout", lambda: layout(part_mass + added))
     beside = _beside(spec, geometry, contacts, part_mass + added)

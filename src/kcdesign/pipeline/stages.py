@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -371,13 +371,7 @@ def design_guideline_one(
     """
     check_spec(spec)
     options = DesignOptions.from_spec(spec)
-    placement = placement or analyse_placement(
-        layout.side_points_m,
-        layout.side_normals,
-        layout.nesting_index,
-        bottom_points_m=layout.bottom_points_m,
-        **options.placement,
-    )
+    placement = placement or _analyse_placement(layout, options)
     bounds = SpringBounds.for_part(part_size_m, **options.spring_bounds)
     rules = dict(options.suspension)
     mu = options.friction if friction is None else friction
@@ -401,6 +395,39 @@ def design_guideline_one(
     return GuidelineOneResult(placement=placement, suspension=suspension)
 
 
+def _analyse_placement(layout: SuspendedLayout, options: DesignOptions) -> PlacementResult:
+    """The placement Monte-Carlo of the spec's ``[placement]`` table for a layout."""
+    return analyse_placement(
+        layout.side_points_m,
+        layout.side_normals,
+        layout.nesting_index,
+        bottom_points_m=layout.bottom_points_m,
+        **options.placement,
+    )
+
+
+def _suspended_layout(part: Part, contacts: ContactDesign) -> SuspendedLayout:
+    """The layout stage's contacts as guideline one reads them."""
+    lay = contacts.side.best
+    assert lay is not None
+    return SuspendedLayout(
+        lay.points_m,
+        lay.normals,
+        list(lay.indices).index(lay.nesting_index),
+        bottom_points_m=contacts.supports.points_m,
+        side_normal_forces_n=lay.forces_n,
+        support_loads_n=part_support_loads(contacts, float(part.mass_kg)),
+        indenter_radius_m=None if contacts.indenter is None else contacts.indenter.radius_m,
+    )
+
+
+def placement_stage(spec: DesignSpec, part: Part, contacts: ContactDesign) -> PlacementResult:
+    """Stage 4's placement analysis alone, with the spec's release offsets (the first half of
+    :func:`guideline_one_stage`, which :func:`adopt_release_offsets` reads)."""
+    check_spec(spec)
+    return _analyse_placement(_suspended_layout(part, contacts), DesignOptions.from_spec(spec))
+
+
 def guideline_one_stage(
     spec: DesignSpec,
     part: Part,
@@ -410,23 +437,12 @@ def guideline_one_stage(
     placement: PlacementResult | None = None,
 ) -> GuidelineOneResult:
     """Stage 4 at one carrier mass: placement (reused when given) and suspension."""
-    lay = contacts.side.best
-    assert lay is not None
     stage_spec = dataclasses.replace(
         spec, suspension=dataclasses.replace(spec.suspension, added_mass_kg=added_mass_kg)
     )
-    suspended = SuspendedLayout(
-        lay.points_m,
-        lay.normals,
-        list(lay.indices).index(lay.nesting_index),
-        bottom_points_m=contacts.supports.points_m,
-        side_normal_forces_n=lay.forces_n,
-        support_loads_n=part_support_loads(contacts, float(part.mass_kg)),
-        indenter_radius_m=None if contacts.indenter is None else contacts.indenter.radius_m,
-    )
     return design_guideline_one(
         stage_spec,
-        suspended,
+        _suspended_layout(part, contacts),
         mass_kg=float(part.mass_kg),
         part_size_m=float(max(part.size_m[:2])),
         placement=placement,
@@ -434,21 +450,19 @@ def guideline_one_stage(
 
 
 def adopt_release_offsets(
-    spec: DesignSpec,
-    g1: GuidelineOneResult,
-    warnings: list[str],
-    rerun: Callable[[DesignSpec], GuidelineOneResult],
-) -> tuple[DesignSpec, GuidelineOneResult]:
-    """Use the placement stage's smallest-stroke offsets when the spec's miss the target.
+    spec: DesignSpec, placement: PlacementResult, warnings: list[str]
+) -> DesignSpec:
+    """The spec with the placement stage's smallest-stroke offsets when its own miss the
+    target (and a warning appended that says so); else ``spec`` itself.
 
     The spec's offsets (default: the thesis's 80 um and 0.3 deg, found for the 18 mm die) need
     not suit another layout; the placement analysis finds, for the actual layout, the offsets
     that reach the target probability with the smallest stroke. The run then continues with
     those, says so, and writes them into the spec as used (spec.toml).
     """
-    p = g1.placement
+    p = placement
     if p.meets_target or p.best_offset_m is None or p.best_offset_rad is None:
-        return spec, g1
+        return spec
     pl = spec.placement
     new = dataclasses.replace(
         spec,
@@ -465,7 +479,7 @@ def adopt_release_offsets(
         f"design uses the smallest-stroke offsets for this layout instead "
         f"({new.placement.offset_um:g} um, {new.placement.offset_deg:g} deg)."
     )
-    return new, rerun(new)
+    return new
 
 
 def stability_stage(
