@@ -22,7 +22,7 @@ between the contacts on opposite faces.
 
 from __future__ import annotations
 
-import itertools
+import functools
 import math
 from dataclasses import dataclass
 from typing import Any
@@ -109,13 +109,19 @@ class LayoutScores:
 
     def objective(self, name: str) -> np.ndarray:
         """The named score, smaller is better (the rotation per kelvin by magnitude)."""
-        if name == "rotation_per_size_error":
-            return self.rotation_per_size_error
-        if name == "rotation_per_kelvin":
-            return np.abs(self.rotation_per_kelvin)
-        if name == "point_sd":
-            return self.point_sd_m
-        raise InputError(f"accuracy objective must be one of {', '.join(OBJECTIVES)}, got {name!r}")
+        return _objective(self, name)
+
+
+def _objective(scores: Any, name: str) -> np.ndarray:
+    """:meth:`LayoutScores.objective` of anything with its three score fields (a
+    :class:`_RigidScores` reads only the one asked for)."""
+    if name == "rotation_per_size_error":
+        return scores.rotation_per_size_error
+    if name == "rotation_per_kelvin":
+        return np.abs(scores.rotation_per_kelvin)
+    if name == "point_sd":
+        return scores.point_sd_m
+    raise InputError(f"accuracy objective must be one of {', '.join(OBJECTIVES)}, got {name!r}")
 
 
 def score_layouts(
@@ -189,13 +195,51 @@ def score_layouts(
     )
 
 
-@dataclass(frozen=True)
 class _RigidScores:
-    a_inv: np.ndarray
-    ok: np.ndarray
-    rotation_per_size_error: np.ndarray
-    rotation_per_kelvin: np.ndarray
-    point_sd_m: np.ndarray
+    """Scores of stacks of three rigid side rows (see :func:`_score_rigid`): ``a_inv`` and
+    ``ok`` at once, each score when first read (the shortlist reads one of the three; each is
+    the same expression whenever it is computed, so the same bits)."""
+
+    def __init__(
+        self,
+        a_inv: np.ndarray,
+        ok: np.ndarray,
+        parts: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, LayoutScoring],
+    ) -> None:
+        self.a_inv, self.ok = a_inv, ok
+        self._c_mat, self._heat_side, self._g_bot, self._heat_bot, self._scoring = parts
+
+    @functools.cached_property
+    def _nan(self) -> np.ndarray:
+        return np.where(self.ok, 1.0, np.nan)
+
+    @functools.cached_property
+    def _bb_inv(self) -> np.ndarray:
+        return np.linalg.inv(self._g_bot[:, 3:])
+
+    @functools.cached_property
+    def rotation_per_size_error(self) -> np.ndarray:
+        size_u1 = -0.5 * self.a_inv.sum(axis=2)  # S17: every side face d/2 further out
+        return np.abs(size_u1[:, 2]) * self._nan
+
+    @functools.cached_property
+    def rotation_per_kelvin(self) -> np.ndarray:
+        u2 = self._bb_inv @ self._heat_bot
+        heat_u1 = (self.a_inv @ (self._heat_side - self._c_mat @ u2)[..., None])[..., 0]
+        return heat_u1[:, 2] * self._scoring.cte_mismatch_per_k * self._nan
+
+    @functools.cached_property
+    def point_sd_m(self) -> np.ndarray:
+        pt = np.asarray(self._scoring.point_m, dtype=float).reshape(3)
+        p1 = np.array([[1.0, 0.0, -pt[1]], [0.0, 1.0, pt[0]]])
+        p2 = np.array([[0.0, 0.0, pt[2]], [0.0, -pt[2], 0.0]])
+        bb_inv = self._bb_inv
+        m1 = p1 @ self.a_inv  # (S, 2, 3): in-plane motion of the point per side-contact shift
+        m2 = -(m1 @ self._c_mat) @ bb_inv + p2 @ bb_inv  # ... per support shift
+        sd = self._scoring.position_sd_m * np.sqrt(
+            (m1**2).sum(axis=(1, 2)) + (m2**2).sum(axis=(1, 2))
+        )
+        return sd * self._nan
 
 
 def _score_rigid(
@@ -215,25 +259,7 @@ def _score_rigid(
     """
     a_mat, c_mat = g_side[..., :3], g_side[..., 3:]
     a_inv, ok = _inverse3(a_mat, np.array([1.0, 1.0, 1.0 / length]))
-    bb_inv = np.linalg.inv(g_bot[:, 3:])
-    size_u1 = -0.5 * a_inv.sum(axis=2)  # S17: every side face d/2 further out
-    u2 = bb_inv @ heat_bot
-    heat_u1 = (a_inv @ (heat_side - c_mat @ u2)[..., None])[..., 0]
-    mismatch = scoring.cte_mismatch_per_k
-    pt = np.asarray(scoring.point_m, dtype=float).reshape(3)
-    p1 = np.array([[1.0, 0.0, -pt[1]], [0.0, 1.0, pt[0]]])
-    p2 = np.array([[0.0, 0.0, pt[2]], [0.0, -pt[2], 0.0]])
-    m1 = p1 @ a_inv  # (S, 2, 3): in-plane motion of the point per side-contact shift
-    m2 = -(m1 @ c_mat) @ bb_inv + p2 @ bb_inv  # ... per support shift
-    sd = scoring.position_sd_m * np.sqrt((m1**2).sum(axis=(1, 2)) + (m2**2).sum(axis=(1, 2)))
-    nan = np.where(ok, 1.0, np.nan)
-    return _RigidScores(
-        a_inv=a_inv,
-        ok=ok,
-        rotation_per_size_error=np.abs(size_u1[:, 2]) * nan,
-        rotation_per_kelvin=heat_u1[:, 2] * mismatch * nan,
-        point_sd_m=sd * nan,
-    )
+    return _RigidScores(a_inv, ok, (c_mat, heat_side, g_bot, heat_bot, scoring))
 
 
 #: Column order of the block form: in-plane (x, y, rz), then out-of-plane (z, rx, ry).
@@ -531,27 +557,27 @@ def _shortlist(
     g_bot = constraint_matrix(b, bn)[:, _PERM]
     heat_bot = thermal_shifts(b, bn, 1.0)
     length = max(float(np.abs(cp).max()), 1e-300)
-    triples = np.array(list(itertools.combinations(range(n_c), 3)), dtype=np.int64)
+    triples = _triples(n_c)
+    side3 = rows[None, :, :3]
     keep_obj, keep_t, keep_j = [], [], []
     nestable = 0
     step = max(1, CHUNK * 4 // n_c)
     for start in range(0, len(triples), step):
         t = triples[start : start + step]
         core = _score_rigid(rows[t], heat[t], g_bot, heat_bot, scoring, length)
-        obj = LayoutScores(
-            core.rotation_per_size_error,
-            core.rotation_per_kelvin,
-            core.point_sd_m,
-            core.ok,
-            np.zeros((len(t), 3)),
-        ).objective(objective)
-        lam = -(rows[None, :, :3] @ core.a_inv)  # (T, n, 3): reactions when j nests
-        can = (core.ok & np.isfinite(obj))[:, None] & np.all(lam > MIN_REACTION_FRACTION, axis=2)
-        can[np.arange(len(t))[:, None], t] = False  # a rigid contact cannot also nest
+        obj = _objective(core, objective)
+        # The reactions λ = −g_j A⁻¹ when j nests, (T', n, 3), of the regular triples only (a
+        # singular one or a NaN objective nests nowhere); λ > m is −λ < −m, so −λ is not formed.
+        valid = np.flatnonzero(core.ok & np.isfinite(obj))
+        minus_lam = side3 @ core.a_inv[valid]
+        over = minus_lam < -MIN_REACTION_FRACTION
+        can = over[..., 0] & over[..., 1] & over[..., 2]
+        tv = t[valid]
+        can[np.arange(len(tv))[:, None], tv] = False  # a rigid contact cannot also nest
         ti, jj = np.nonzero(can)
         nestable += len(ti)
-        keep_obj.append(obj[ti])
-        keep_t.append(t[ti])
+        keep_obj.append(obj[valid[ti]])
+        keep_t.append(tv[ti])
         keep_j.append(jj)
         if sum(len(k) for k in keep_obj) > 4 * SHORTLIST:  # bounded memory
             o = np.concatenate(keep_obj)
@@ -568,6 +594,24 @@ def _shortlist(
         len(triples) * (n_c - 3),
         nestable,
     )
+
+
+def _triples(n: int) -> np.ndarray:
+    """``itertools.combinations(range(n), 3)`` as a (C(n, 3), 3) int64 array, in its order:
+    the triples starting at i are i with each pair (j, k), i < j < k, of the lexicographic
+    pairs of range(n), whose pairs with j > i are a suffix of that list."""
+    j, k = np.triu_indices(n, 1)
+    first = np.searchsorted(j, np.arange(n))  # where the pairs with j ≥ i start
+    out = np.empty((math.comb(n, 3), 3), dtype=np.int64)
+    at = 0
+    for i in range(n - 2):
+        tail = slice(first[i + 1], len(j))
+        m = len(j) - first[i + 1]
+        out[at : at + m, 0] = i
+        out[at : at + m, 1] = j[tail]
+        out[at : at + m, 2] = k[tail]
+        at += m
+    return out
 
 
 @dataclass(frozen=True)
@@ -605,6 +649,9 @@ class _RoomMemo:
     def __init__(self, search: _Search, rows: Any = None) -> None:
         self.search = search
         self.hits: set[tuple[int, int]] | None = None
+        self.verdicts: dict[tuple[int, ...], bool] = {}  # a quadruple recurs (other nesting)
+        self.cuts: dict[int, bool] = {}  # cuts_part is contact by contact: one row's answer
+        self.collider: Any = None
         if rows is not None and search.body is not None:
             self.hits = self._colliding(sorted({int(i) for i in rows}))
 
@@ -619,7 +666,13 @@ class _RoomMemo:
         return set(check_room(s.points_m, s.normals, rows, s.body).colliding_pairs)
 
     def __call__(self, idx: tuple[int, ...]) -> bool:
-        from kcdesign.layout.room import check_room, cuts_part
+        verdict = self.verdicts.get(idx)
+        if verdict is None:
+            verdict = self.verdicts[idx] = self._has_room(idx)
+        return verdict
+
+    def _has_room(self, idx: tuple[int, ...]) -> bool:
+        from kcdesign.layout.room import check_room
 
         s = self.search
         if self.hits is not None:
@@ -631,8 +684,61 @@ class _RoomMemo:
             return False
         if s.mesh is None:
             return True
-        rows = list(idx)
-        return not cuts_part(s.points_m[rows], s.normals[rows], s.body, s.mesh).any()
+        return not any(self._cuts(int(i)) for i in idx)
+
+    def _cuts(self, row: int) -> bool:
+        """:func:`~kcdesign.layout.room.cuts_part` of one candidate row (each contact of a set
+        is checked on its own there, so a set cuts the part iff one of its rows does)."""
+        from kcdesign.layout.room import cuts_part, part_collider
+
+        cut = self.cuts.get(row)
+        if cut is None:
+            s = self.search
+            if self.collider is None:  # once, not per set (its lookup hashes the mesh)
+                self.collider = part_collider(s.mesh)
+            one = [row]
+            cut = self.cuts[row] = bool(
+                cuts_part(s.points_m[one], s.normals[one], s.body, self.collider)[0]
+            )
+        return cut
+
+
+class _MetricMemo:
+    """ε and Q (S12, S13b) of a shortlisted quadruple, given as its four sorted candidate rows:
+    once per quadruple (the shortlist holds most quadruples with more than one nesting
+    contact), from lines of action taken once per row (:func:`lines_of_action` works row by
+    row, so each row's are the same numbers)."""
+
+    def __init__(self, search: _Search, rows: Any) -> None:
+        from kcdesign.planar import lines_of_action
+
+        self.search = search
+        self.memo: dict[tuple[int, ...], tuple[float, float]] = {}
+        self.lines: tuple[dict[int, int], np.ndarray, np.ndarray] | None = None
+        rows = sorted({int(i) for i in rows})
+        try:
+            pxy, fxy = lines_of_action(search.points_m[rows], search.normals[rows])
+        except InputError:  # a row with no in-plane normal: the set that holds it says so
+            return
+        self.lines = ({r: k for k, r in enumerate(rows)}, pxy, fxy)
+
+    def __call__(self, idx: tuple[int, ...]) -> tuple[float, float]:
+        """(ε, Q) of the set of rows ``idx``."""
+        from kcdesign.layout.metric import evaluate_quadruple
+
+        got = self.memo.get(idx)
+        if got is None:
+            s, length = self.search, self.search.scoring.torque_length_m
+            if self.lines is None:
+                p = np.asarray(s.points_m[list(idx)], dtype=float).reshape(4, 3)
+                n = np.asarray(s.normals[list(idx)], dtype=float).reshape(4, 3)
+                met = _metric(p, n, length)
+            else:
+                at, pxy, fxy = self.lines
+                k = [at[i] for i in idx]
+                met = evaluate_quadruple(pxy[k], fxy[k], torque_length_m=length)
+            got = self.memo[idx] = (float(met.epsilon), float(met.min_restoring_moment_m))
+        return got
 
 
 def _pick(short: _Shortlist, search: _Search) -> _Pick:
@@ -643,6 +749,7 @@ def _pick(short: _Shortlist, search: _Search) -> _Pick:
     rejected_margin = rejected_room = 0
     used = np.unique(np.concatenate([sets_t.ravel(), sets_j.ravel()])).astype(int)
     has_room = _RoomMemo(search, rows_kept[used] if len(o) else None)
+    metric = _MetricMemo(search, rows_kept[used])
     best: LayoutAccuracy | None = None
     best_obj = np.inf
     ties = 0
@@ -661,10 +768,8 @@ def _pick(short: _Shortlist, search: _Search) -> _Pick:
         local = sorted([int(x) for x in sets_t[k]] + [int(sets_j[k])])
         pos = local.index(int(sets_j[k]))
         idx = tuple(int(rows_kept[i]) for i in local)
-        p = np.asarray(cp_all[list(idx)], dtype=float).reshape(4, 3)  # as layout_accuracy
-        n = np.asarray(cn_all[list(idx)], dtype=float).reshape(4, 3)
-        met = _metric(p, n, search.scoring.torque_length_m)
-        if not float(met.epsilon) > search.margin:
+        eps, q = metric(idx)
+        if not eps > search.margin:
             rejected_margin += 1
             continue
         if search.body is not None and not has_room(idx):
@@ -672,7 +777,6 @@ def _pick(short: _Shortlist, search: _Search) -> _Pick:
             continue
         # Among equally sensitive sets (ties), the one with the largest restoring moment.
         ties += 1
-        q = float(met.min_restoring_moment_m)
         if best_set is None:
             best_set, best_obj, best_q = (idx, pos), o[k], q
         elif q > best_q:
