@@ -39,7 +39,6 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-from scipy.optimize import linprog
 
 from kcdesign.contact import effective_modulus, maximum_force
 from kcdesign.contact.indenter import (
@@ -49,6 +48,7 @@ from kcdesign.contact.indenter import (
 )
 from kcdesign.errors import require_finite
 from kcdesign.materials import Material, get_material
+from kcdesign.stability._highs import LinearProgram, LPSolution
 from kcdesign.stability.hull import LP_OPTIONS
 from kcdesign.tolerances import FACET_SUPPORT_RTOL, SATURATION_RTOL
 
@@ -183,25 +183,30 @@ class CapacityProblem:
             ) / self.torque_length_m
         return e
 
-    def solve(self, e: np.ndarray):
-        """The LP max s s.t. Σ λ w + w_g + s e = 0, N_i ≤ F_i, λ ≥ 0, s ≥ 0 (HiGHS result)."""
-        k = len(self.wrenches)
-        n = len(self.max_force_n)
-        c = np.zeros(k + 1)
-        c[-1] = -1.0
-        a_eq = np.hstack([self.wrenches.T, e[:, None]])
-        a_ub = np.zeros((n, k + 1))
+    def _program(self, a_eq: np.ndarray, free: int = 0) -> LinearProgram:
+        """The LP over (λ, then ``a_eq``'s other columns) with Σ λ w + … = −w_g, N_i ≤ F_i,
+        λ ≥ 0, the last ``free`` columns unbounded and the others ≥ 0."""
+        k, cols = len(self.wrenches), a_eq.shape[1]
+        a_ub = np.zeros((len(self.max_force_n), cols))
         a_ub[self.contact_index, np.arange(k)] = 1.0
-        return linprog(
-            c,
-            A_ub=a_ub,
-            b_ub=self.max_force_n,
-            A_eq=a_eq,
-            b_eq=-self.gravity_wrench,
-            bounds=(0, None),
-            method="highs",
-            options=LP_OPTIONS,
+        lb = np.zeros(cols)
+        lb[cols - free :] = -np.inf
+        return LinearProgram(
+            a_ub,
+            self.max_force_n,
+            a_eq,
+            -self.gravity_wrench,
+            lb,
+            np.full(cols, np.inf),
+            **LP_OPTIONS,
         )
+
+    def solve(self, e: np.ndarray) -> LPSolution:
+        """The LP max s s.t. Σ λ w + w_g + s e = 0, N_i ≤ F_i, λ ≥ 0, s ≥ 0 (HiGHS, as linprog
+        solves it: :mod:`kcdesign.stability._highs`)."""
+        c = np.zeros(len(self.wrenches) + 1)
+        c[-1] = -1.0
+        return self._program(np.hstack([self.wrenches.T, e[:, None]])).solve(c)
 
     @functools.cached_property
     def carries_gravity(self) -> bool:
@@ -212,50 +217,30 @@ class CapacityProblem:
         merely cancels gravity (a lift of exactly m g when nothing carries the part) would
         count as a capacity.
         """
-        k = len(self.wrenches)
-        a_ub = np.zeros((len(self.max_force_n), k))
-        a_ub[self.contact_index, np.arange(k)] = 1.0
-        res = linprog(
-            np.zeros(k),
-            A_ub=a_ub,
-            b_ub=self.max_force_n,
-            A_eq=self.wrenches.T,
-            b_eq=-self.gravity_wrench,
-            bounds=(0, None),
-            method="highs",
-            options=LP_OPTIONS,
-        )
-        return res.status == 0
+        return self._program(self.wrenches.T).solve(np.zeros(len(self.wrenches))).success
+
+    @functools.cached_property
+    def _support_program(self) -> LinearProgram:
+        """The LP of :meth:`support_point` but its cost: the same for every direction."""
+        d = self.wrenches.shape[1]
+        nf = 2 if self.planar else 3
+        return self._program(np.hstack([self.wrenches.T, np.eye(d)[:, :nf]]), free=nf)
 
     def value(self, direction: np.ndarray, kind: str = "force") -> float:
         """The capacity along ``direction`` (N or N·m); 0 when gravity alone is not carried."""
         if not self.carries_gravity:
             return 0.0
         res = self.solve(self.disturbance(direction, kind))
-        return max(0.0, float(res.x[-1])) if res.status == 0 else 0.0  # no −0.0
+        return max(0.0, float(res.x[-1])) if res.success else 0.0  # no −0.0
 
     def support_point(self, direction: np.ndarray) -> np.ndarray | None:
         """The resistible force f farthest along ``direction`` (max u·f over R), N; None if R
         is empty (the contacts cannot carry gravity). One LP over (λ, f)."""
-        k, d = self.wrenches.shape
+        k = len(self.wrenches)
         nf = 2 if self.planar else 3
-        n = len(self.max_force_n)
         u = np.asarray(direction, dtype=float)[:nf]
-        c = np.concatenate([np.zeros(k), -u])
-        a_eq = np.hstack([self.wrenches.T, np.eye(d)[:, :nf]])
-        a_ub = np.zeros((n, k + nf))
-        a_ub[self.contact_index, np.arange(k)] = 1.0
-        res = linprog(
-            c,
-            A_ub=a_ub,
-            b_ub=self.max_force_n,
-            A_eq=a_eq,
-            b_eq=-self.gravity_wrench,
-            bounds=[(0, None)] * k + [(None, None)] * nf,
-            method="highs",
-            options=LP_OPTIONS,
-        )
-        if res.status != 0 or not self.carries_gravity:
+        res = self._support_program.solve(np.concatenate([np.zeros(k), -u]))
+        if not res.success or not self.carries_gravity:
             return None
         f = np.zeros(3)
         f[:nf] = res.x[k:]
@@ -267,13 +252,13 @@ class CapacityProblem:
         u = u / np.linalg.norm(u)
         res = self.solve(self.disturbance(u, kind))
         n = len(self.max_force_n)
-        if res.status != 0 or not self.carries_gravity:
+        if not res.success or not self.carries_gravity:
             return Capacity(
                 name, kind, u, 0.0, None, "the contacts cannot carry gravity", np.zeros(n)
             )
         lam = res.x[:-1]
         forces = np.bincount(self.contact_index, weights=lam, minlength=n)
-        duals = np.abs(np.asarray(res.ineqlin.marginals))
+        duals = np.abs(np.asarray(res.ineq_marginals))
         saturated = forces >= (1.0 - SATURATION_RTOL) * self.max_force_n
         if np.any(duals > 1e-9) and np.any(saturated):
             j = int(np.argmax(np.where(saturated, duals, -1.0)))
