@@ -150,3 +150,58 @@ def test_an_infeasible_and_an_unbounded_lp_are_not_a_success():
     got = bounded.solve([1.0])
     assert got.success
     assert got.x.tolist() == [1.0]
+
+
+def _closure_as_it_was(w):
+    k, d = w.shape
+    c = np.zeros(k + 1)
+    c[-1] = -1.0
+    a_eq = np.zeros((d + 1, k + 1))
+    a_eq[:d, :k] = w.T
+    a_eq[d, :k] = 1.0
+    b_eq = np.zeros(d + 1)
+    b_eq[d] = 1.0
+    res = linprog(
+        c,
+        A_ub=np.hstack([-np.eye(k), np.ones((k, 1))]),
+        b_ub=np.zeros(k),
+        A_eq=a_eq,
+        b_eq=b_eq,
+        bounds=[(0, None)] * k + [(None, 1.0)],
+        method="highs",
+        options=LP_OPTIONS,
+    )
+    return float(res.x[-1]) if res.status == 0 else -np.inf
+
+
+def _cone_margin_as_it_was(w, x):
+    k, d = w.shape
+    size = float(np.linalg.norm(x))
+    c = np.zeros(k + 1)
+    c[-1] = -1.0
+    res = linprog(
+        c,
+        A_ub=np.hstack([-np.eye(k), np.ones((k, 1))]),
+        b_ub=np.zeros(k),
+        A_eq=np.hstack([w.T, np.zeros((d, 1))]),
+        b_eq=x,
+        bounds=[(0, None)] * k + [(None, size)],
+        method="highs",
+        options=LP_OPTIONS,
+    )
+    return float(res.x[-1]) / size if res.status == 0 else -np.inf
+
+
+@pytest.mark.parametrize("name", sorted(PROBLEMS))
+def test_the_hull_lps_are_the_ones_linprog_solved(name):
+    """closure_margin and cone_interior_margin (the stage's other LPs), also where they fail
+    (no supports: the origin is outside, −w_g is not in the cone)."""
+    from kcdesign.stability.hull import closure_margin, cone_interior_margin
+
+    problem = PROBLEMS[name]()
+    w, g = problem.wrenches, problem.gravity_wrench
+    assert closure_margin(w) == _closure_as_it_was(w)
+    if np.any(g):
+        assert cone_interior_margin(w, -g) == _cone_margin_as_it_was(w, -g)
+        # the cone has no force limits: only the grasp without supports cannot carry −w_g
+        assert (cone_interior_margin(w, -g) > 0) is ("no supports" not in name)

@@ -178,3 +178,10 @@ class LinearProgram:
             options=self.tolerances,
         )
         return LPSolution(res.status == 0, res.x, res.ineqlin.marginals)
+
+
+def solve_lp(
+    c: Any, a_ub: Any, b_ub: Any, a_eq: Any, b_eq: Any, lb: Any, ub: Any, options: dict
+) -> LPSolution:
+    """One LP of :class:`LinearProgram` (``options``: its two tolerances, ``LP_OPTIONS``)."""
+    return LinearProgram(a_ub, b_ub, a_eq, b_eq, lb, ub, **options).solve(c)

@@ -40,6 +40,7 @@ import numpy as np
 from scipy.optimize import linprog
 from scipy.spatial import ConvexHull, QhullError
 
+from kcdesign.stability._highs import solve_lp
 from kcdesign.tolerances import (
     CLOSURE_WEIGHT_TOL,
     FACET_ENUMERATION_LIMIT,
@@ -161,17 +162,9 @@ def closure_margin(wrenches: np.ndarray) -> float:
     b_eq = np.zeros(d + 1)
     b_eq[d] = 1.0
     a_ub = np.hstack([-np.eye(k), np.ones((k, 1))])  # t − λ_i ≤ 0
-    res = linprog(
-        c,
-        A_ub=a_ub,
-        b_ub=np.zeros(k),
-        A_eq=a_eq,
-        b_eq=b_eq,
-        bounds=[(0, None)] * k + [(None, 1.0)],
-        method="highs",
-        options=LP_OPTIONS,
-    )
-    return float(res.x[-1]) if res.status == 0 else -math.inf
+    lb, ub = np.r_[np.zeros(k), -np.inf], np.r_[np.full(k, np.inf), 1.0]
+    res = solve_lp(c, a_ub, np.zeros(k), a_eq, b_eq, lb, ub, LP_OPTIONS)  # as linprog does
+    return float(res.x[-1]) if res.success else -math.inf
 
 
 def ray_length(wrenches: np.ndarray, direction: np.ndarray) -> float:
@@ -430,17 +423,9 @@ def cone_interior_margin(wrenches: np.ndarray, load: np.ndarray) -> float:
     c[-1] = -1.0
     a_eq = np.hstack([w.T, np.zeros((d, 1))])
     a_ub = np.hstack([-np.eye(k), np.ones((k, 1))])
-    res = linprog(
-        c,
-        A_ub=a_ub,
-        b_ub=np.zeros(k),
-        A_eq=a_eq,
-        b_eq=x,
-        bounds=[(0, None)] * k + [(None, size)],
-        method="highs",
-        options=LP_OPTIONS,
-    )
-    return float(res.x[-1]) / size if res.status == 0 else -math.inf
+    lb, ub = np.r_[np.zeros(k), -np.inf], np.r_[np.full(k, np.inf), size]
+    res = solve_lp(c, a_ub, np.zeros(k), a_eq, x, lb, ub, LP_OPTIONS)  # as linprog does
+    return float(res.x[-1]) / size if res.success else -math.inf
 
 
 def hull_section(hull: WrenchHull, axis: str = "x") -> np.ndarray:
