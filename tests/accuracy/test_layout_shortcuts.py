@@ -249,3 +249,28 @@ def test_the_metric_memo_falls_back_to_each_set_for_a_row_with_no_inplane_normal
     good = al._MetricMemo(search, range(7))
     assert good.lines is not None
     assert good((0, 1, 2, 3)) == memo((0, 1, 2, 3))
+
+
+def test_the_adjugate_rows_are_np_cross_bit_for_bit():
+    """_inverse3's cross products written out, on random, scaled, signed-zero and degenerate
+    rows."""
+    rng = np.random.default_rng(2)
+    u = rng.normal(size=(500, 3)) * 10.0 ** rng.uniform(-4, 3, (500, 1))
+    v = rng.normal(size=(500, 3)) * 10.0 ** rng.uniform(-4, 3, (500, 1))
+    u[:50, 1] = -0.0
+    v[50:100] = u[50:100] * 3.0  # parallel: zero to round-off
+    v[100:110] = u[100:110]  # equal: exactly zero
+    out = np.empty((500, 3))
+    al._cross(u, v, out)
+    assert np.array_equal(out, np.cross(u, v))
+    assert np.array_equal(np.signbit(out), np.signbit(np.cross(u, v)))
+    a = rng.normal(size=(300, 3, 3))
+    a[:20, 2] = a[:20, 0] + a[:20, 1]  # singular
+    c0, c1, c2 = a[..., 0], a[..., 1], a[..., 2]
+    adj = np.stack([np.cross(c1, c2), np.cross(c2, c0), np.cross(c0, c1)], axis=-2)
+    det = (c0 * adj[:, 0]).sum(axis=1)
+    inv, ok = al._inverse3(a, np.array([1.0, 1.0, 50.0]))
+    assert not ok[:20].any()
+    assert ok[20:].all()
+    safe = np.where(ok, det, 1.0)
+    assert np.array_equal(inv[ok], (adj / safe[:, None, None])[ok])

@@ -274,7 +274,10 @@ def _inverse3(a: np.ndarray, col_scale: np.ndarray) -> tuple[np.ndarray, np.ndar
     is replaced by the identity (its scores become NaN).
     """
     c0, c1, c2 = a[..., :, 0], a[..., :, 1], a[..., :, 2]
-    adj = np.stack([np.cross(c1, c2), np.cross(c2, c0), np.cross(c0, c1)], axis=-2)
+    adj = np.empty(a.shape)
+    _cross(c1, c2, adj[:, 0])
+    _cross(c2, c0, adj[:, 1])
+    _cross(c0, c1, adj[:, 2])
     det = (c0 * adj[:, 0]).sum(axis=1)
     scaled = a * col_scale
     bound = np.prod(np.linalg.norm(scaled, axis=-1), axis=-1)
@@ -282,6 +285,17 @@ def _inverse3(a: np.ndarray, col_scale: np.ndarray) -> tuple[np.ndarray, np.ndar
     safe = np.where(ok, det, 1.0)
     inv = adj / safe[:, None, None]
     return np.where(ok[:, None, None], inv, np.eye(3)), ok
+
+
+def _cross(u: np.ndarray, v: np.ndarray, out: np.ndarray) -> None:
+    """``out[:] = np.cross(u, v)`` for (S, 3) rows: the products and differences np.cross
+    forms (u₁v₂ − u₂v₁, u₂v₀ − u₀v₂, u₀v₁ − u₁v₀), so the same bits, without its per-call
+    axis handling and copies."""
+    u0, u1, u2 = u[:, 0], u[:, 1], u[:, 2]
+    v0, v1, v2 = v[:, 0], v[:, 1], v[:, 2]
+    np.subtract(u1 * v2, u2 * v1, out=out[:, 0])
+    np.subtract(u2 * v0, u0 * v2, out=out[:, 1])
+    np.subtract(u0 * v1, u1 * v0, out=out[:, 2])
 
 
 def _score_general(
