@@ -148,17 +148,19 @@ def test_scores_on_demand_are_the_scores_computed_at_once():
 
 @pytest.mark.parametrize("objective", al.OBJECTIVES)
 @pytest.mark.parametrize(
-    ("seed", "n", "chunk", "shortlist"), [(1, 14, None, None), (2, 21, 40, 25)]
+    ("seed", "n", "chunk", "shortlist", "tilt"),
+    [(1, 14, None, None, 0.05), (2, 21, 40, 25, 0.05), (4, 22, 60, 30, 0.0)],
 )
 def test_the_shortlist_is_the_one_scoring_every_triple_gave(
-    monkeypatch, objective, seed, n, chunk, shortlist
+    monkeypatch, objective, seed, n, chunk, shortlist, tilt
 ):
-    """Also in small chunks with a short list, where the list is trimmed many times."""
+    """Also in small chunks with a short list, where the list is trimmed many times and later
+    sets are compared with its worst; with untilted normals, with many ties at that worst."""
     if chunk is not None:
         monkeypatch.setattr(al, "CHUNK", chunk)
         monkeypatch.setattr(al, "SHORTLIST", shortlist)
     rng = np.random.default_rng(seed)
-    cp, cn = _outline(rng, n)
+    cp, cn = _outline(rng, n, tilt=tilt)
     scoring = _scoring(rng)
     want = _shortlist_as_it_was(cp, cn, BOTTOM, scoring, objective)
     got = al._shortlist(cp, cn, BOTTOM, scoring, objective)

@@ -575,6 +575,8 @@ def _shortlist(
     side3 = rows[None, :, :3]
     keep_obj, keep_t, keep_j = [], [], []
     nestable = 0
+    bound: float | None = None  # the worst objective kept once SHORTLIST sets are
+    kept = 0
     step = max(1, CHUNK * 4 // n_c)
     for start in range(0, len(triples), step):
         t = triples[start : start + step]
@@ -588,17 +590,27 @@ def _shortlist(
         can = over[..., 0] & over[..., 1] & over[..., 2]
         tv = t[valid]
         can[np.arange(len(tv))[:, None], tv] = False  # a rigid contact cannot also nest
-        ti, jj = np.nonzero(can)
-        nestable += len(ti)
-        keep_obj.append(obj[valid[ti]])
+        nestable += int(np.count_nonzero(can))
+        ov = obj[valid]
+        if bound is None:
+            ti, jj = np.nonzero(can)
+        else:  # only a set better than the list's worst can still enter it
+            near = np.flatnonzero(ov < bound)
+            ti, jj = np.nonzero(can[near])
+            ti = near[ti]
+        keep_obj.append(ov[ti])
         keep_t.append(tv[ti])
         keep_j.append(jj)
-        if sum(len(k) for k in keep_obj) > 4 * SHORTLIST:  # bounded memory
+        kept += len(ti)
+        if kept > 4 * SHORTLIST:  # bounded memory
             o = np.concatenate(keep_obj)
             order = np.argsort(o, kind="stable")[:SHORTLIST]
             keep_obj = [o[order]]
             keep_t = [np.concatenate(keep_t)[order]]
             keep_j = [np.concatenate(keep_j)[order]]
+            # the list holds SHORTLIST sets, the worst at bound: a later set with an objective
+            # ≥ bound sorts after every one of them (the sort is stable), so it never enters
+            bound, kept = float(keep_obj[0][-1]), len(order)
     o = np.concatenate(keep_obj)
     order = np.argsort(o, kind="stable")[:SHORTLIST]
     return _Shortlist(
