@@ -44,8 +44,9 @@ def _run(code: str, **env: str) -> dict:
 @linux_only
 def test_fork_cases_in_a_fresh_process():
     """Value from a child; a large value through the pipe; an exception with its message; a
-    child that dies or cannot pickle its value gives the inline answer; cancel reaps it; numpy's
-    and scipy's OpenBLAS run one thread in both processes while the child runs."""
+    child that dies or cannot pickle its value gives the inline answer (or its error, at every
+    call); cancel reaps it; numpy's and scipy's OpenBLAS run one thread in both processes while
+    the child runs; a fork that fails leaves no pipe open and the threads as they were."""
     out = _run(
         """
         import json, os, signal, threading
@@ -97,6 +98,35 @@ def test_fork_cases_in_a_fresh_process():
         p = concurrent.start(lambda: [get() for get, _ in concurrent._openblas_libraries()])
         during = [get() for get, _ in libs]
         out["blas"] = [len(libs), during, p.result(), [get() for get, _ in libs] == before]
+        def dies_then_raises():
+            if os.getpid() != parent:
+                os.kill(os.getpid(), signal.SIGKILL)
+            raise InputError("inline too", parameter="x")
+        dr = concurrent.start(dies_then_raises)
+        for _ in range(2):  # the inline rerun's error, at every call
+            try:
+                dr.result()
+            except InputError as exc:
+                out.setdefault("dies_then_raises", []).append(str(exc))
+
+        def fails_in_child():
+            if os.getpid() != parent:
+                raise ValueError("deep inside")
+            return "inline"
+        try:
+            concurrent.start(fails_in_child).result()
+        except ValueError as exc:
+            out["note"] = "fails_in_child" in "".join(getattr(exc, "__notes__", []))
+
+        real_fork = os.fork
+        def no_fork():
+            raise OSError(11, "Resource temporarily unavailable")
+        os.fork = no_fork
+        fds = len(os.listdir("/proc/self/fd"))
+        nf = concurrent.start(os.getpid)
+        out["no_fork"] = [nf.forked, nf.result() == parent, len(os.listdir("/proc/self/fd")) == fds,
+                          [get() for get, _ in libs] == before]
+        os.fork = real_fork
         out["threads"] = threading.active_count()
         print(json.dumps(out))
         """
@@ -111,15 +141,21 @@ def test_fork_cases_in_a_fresh_process():
         "unpicklable": "inline",
         "reaped": True,
         "blas": [2, [1, 1], [1, 1], True],  # one thread each while the child runs, then as before
+        "dies_then_raises": ["inline too"] * 2,
+        "note": True,  # the child's traceback, as a note of the exception
+        "no_fork": [False, True, True, True],  # no process left: inline, no fd or BLAS change
         "threads": 1,
     }
 
 
 def test_env_var_and_threads_run_inline(monkeypatch):
-    """KCDESIGN_FORK=0, or another thread running: the function runs at start, here."""
+    """KCDESIGN_FORK=0, or another thread running: the function runs here, when its result is
+    asked for (the order of a serial run)."""
     monkeypatch.setenv(concurrent.ENV_VAR, "0")
-    p = concurrent.start(os.getpid)
-    assert (p.forked, p.pid, p.result()) == (False, None, os.getpid())
+    calls = []
+    p = concurrent.start(lambda: calls.append(1) or os.getpid())
+    assert (p.forked, p.pid, calls) == (False, None, [])
+    assert (p.result(), p.result(), calls) == (os.getpid(), os.getpid(), [1])
     monkeypatch.delenv(concurrent.ENV_VAR)
     stop = threading.Event()
     worker = threading.Thread(target=stop.wait)
@@ -132,20 +168,32 @@ def test_env_var_and_threads_run_inline(monkeypatch):
         worker.join()
 
 
-def test_inline_error_is_raised_at_start(monkeypatch):
+def test_inline_error_at_every_result_and_cancel_runs_nothing(monkeypatch):
     monkeypatch.setenv(concurrent.ENV_VAR, "0")
+    calls = []
 
     def bad():
+        calls.append(1)
         raise InputError("bad", parameter="x")
 
-    with pytest.raises(InputError, match="bad"):
-        concurrent.start(bad)
+    p = concurrent.start(bad)
+    for _ in range(2):
+        with pytest.raises(InputError, match="bad"):
+            p.result()
+    assert calls == [1]
+    c = concurrent.start(bad)
+    c.cancel()
+    with pytest.raises(RuntimeError, match="cancelled"):
+        c.result()
+    assert calls == [1]  # the cancelled function never ran
 
 
 @linux_only
 def test_design_forked_equals_design_inline():
-    """The wafer die's whole result, stages forked and all inline, is the same to the bit; the
-    forked run did fork (stability and the least sensitive layout in a child)."""
+    """The wafer die's whole result, stages forked and all inline, is the same to the bit, also
+    on the path that adds a carrier and lays out again (its first child cancelled); the forked
+    runs did fork (stability and the least sensitive layout in a child), the stages listed in
+    the method's order."""
     code = """
         import json, os
         from kcdesign.pipeline import concurrent, run_design
@@ -157,12 +205,23 @@ def test_design_forked_equals_design_inline():
             forks.append(p.forked)
             return p
         concurrent.start = recording
+        import dataclasses
+        die = load_example("wafer-die")
+        carrier = dataclasses.replace(  # no suspension without a carrier: layout run twice
+            die,
+            suspension=dataclasses.replace(
+                die.suspension, min_width_mm=10.0, max_width_factor=10.0 / 18.0,
+                max_length_factor=1.0,
+            ),
+        )
         out = {}
         for name in ("forked", "inline"):  # one process: the second run's memos are warm
-            r = run_design(load_example("wafer-die"))
-            d = r.to_dict()
-            d.pop("stage_seconds", None)
-            out[name] = {"result": d, "stages": sorted(r.stage_seconds)}
+            for key, spec in (("die", die), ("carrier", carrier)):
+                r = run_design(spec)
+                d = r.to_dict()
+                d.pop("stage_seconds", None)
+                out[name + key] = {"result": d, "stages": list(r.stage_seconds),
+                                   "added": r.added_mass_kg}
             os.environ[concurrent.ENV_VAR] = "0"
         out["forks"] = forks
         print(json.dumps(out))
@@ -176,8 +235,16 @@ def test_design_forked_equals_design_inline():
         return x
 
     out = _run(code)
-    forked, inline = out["forked"], out["inline"]
-    assert out["forks"] == [True, False]
-    assert strip(forked["result"]) == strip(inline["result"])
-    assert forked["stages"] == inline["stages"]
-    assert {"stability", "accuracy", "guideline one", "seating"} <= set(forked["stages"])
+    # the carrier run forks twice: its first child is cancelled with the carrier-less contacts
+    assert out["forks"] == [True, True, True, False, False, False]
+    for key in ("die", "carrier"):
+        forked, inline = out["forked" + key], out["inline" + key]
+        assert strip(forked["result"]) == strip(inline["result"])
+        assert forked["stages"] == inline["stages"]
+    assert out["forkeddie"]["added"] == 0.0
+    assert out["forkedcarrier"]["added"] > 0.0
+    assert out["forkeddie"]["stages"] == [
+        "part", "candidates", "layout", "guideline one", "stability", "wear", "seating",
+        "accuracy",
+    ]  # fmt: skip
+    assert "layout (with carrier)" in out["forkedcarrier"]["stages"]

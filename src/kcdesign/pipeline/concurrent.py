@@ -11,8 +11,9 @@ runs one function, sends back its pickled result through a pipe and ends with ``
 child runs the same code on the same bytes (``tests/pipeline/test_concurrent.py`` compares whole
 design results run both ways).
 
-The child is forked only where that is safe; otherwise the function runs inline at
-:func:`start` and :meth:`Pending.result` returns its value (the order of a serial run):
+The child is forked only where that is safe; otherwise the function runs inline when
+:meth:`Pending.result` asks for its value (the order of a serial run; a cancelled one never
+runs):
 
 - on Linux only (macOS forks badly once system frameworks run threads; Windows has no fork);
 - from the main thread while it is the process's only Python thread: a lock that another thread
@@ -22,12 +23,14 @@ The child is forked only where that is safe; otherwise the function runs inline 
 - unless ``KCDESIGN_FORK=0`` is set in the environment (a debugger, a profiler that follows one
   process).
 
-A child that ends without a result (killed, out of memory, a value or exception that does not
-pickle) is not an error of the design: its function is run again inline, so the run still ends
-with the serial answer. An exception raised
-by the function in the child is raised again by :meth:`Pending.result`, with its message.
-The child ignores Ctrl-C (the parent's handlers decide: :mod:`kcdesign.interrupt`) and is
-killed by :meth:`Pending.cancel` when the parent stops early.
+A child that cannot be forked (no memory, no process left) or that ends without a result
+(killed, out of memory, a value or exception that does not pickle) is not an error of the
+design: its function runs inline instead, so the run still ends with the serial answer. An
+exception raised by the function in the child is raised again by :meth:`Pending.result`, with
+its message, its attributes and, as a note, the child's traceback. The child ignores Ctrl-C (the
+parent's handlers decide: :mod:`kcdesign.interrupt`) and is killed by :meth:`Pending.cancel`
+when the parent stops early. Warnings the function issues in the child are printed by the
+child (to the same stderr); a ``warnings.catch_warnings`` of the parent does not see them.
 """
 
 from __future__ import annotations
@@ -39,6 +42,8 @@ import pickle
 import signal
 import sys
 import threading
+import traceback
+import warnings
 from collections.abc import Callable
 from typing import Generic, TypeVar
 
@@ -65,7 +70,7 @@ def fork_allowed() -> bool:
 
 
 class Pending(Generic[T]):
-    """The result of :func:`start`: ready now (inline) or when the child has sent it."""
+    """The result of :func:`start`: computed here when asked for (inline), or sent by the child."""
 
     def __init__(
         self,
@@ -73,16 +78,15 @@ class Pending(Generic[T]):
         *,
         pid: int | None = None,
         fd: int | None = None,
-        value: T | None = None,
         restore: Callable[[], None] | None = None,
     ):
         self._fn = fn
         self._restore = restore  # the parent's BLAS threads, given back when the child is done
-        self.pid = pid  # the child's process id; None when the function ran inline
+        self.pid = pid  # the child's process id; None when the function runs inline
         self._fd = fd
-        self._value = value
+        self._value: T | None = None
         self._error: BaseException | None = None
-        self._done = pid is None
+        self._done = False
 
     @property
     def forked(self) -> bool:
@@ -90,16 +94,15 @@ class Pending(Generic[T]):
         return self.pid is not None
 
     def result(self) -> T:
-        """The function's value (waits for the child); raises what the function raised."""
+        """The function's value (waits for the child); raises what the function raised, at
+        every call."""
         if not self._done:
-            data = self._read_all()
-            self._reap()
             self._done = True
-            self._give_back()
             try:
-                kind, payload = pickle.loads(data)
-            except Exception:  # no complete message (the child died: a signal, out of memory)
-                kind, payload = "ok", self._fn()
+                kind, payload = self._collect()
+            except BaseException as exc:  # the inline run raised: that is the answer
+                self._error = exc
+                raise
             if kind == "error":
                 self._error = payload
             else:
@@ -108,12 +111,27 @@ class Pending(Generic[T]):
             raise self._error
         return self._value  # type: ignore[return-value]
 
+    def _collect(self) -> tuple[str, object]:
+        """``("ok", value)`` or ``("error", exception)``: the child's message, else inline."""
+        if self.pid is not None:
+            data = self._read_all()
+            self._reap()
+            self._give_back()
+            try:
+                return pickle.loads(data)
+            except Exception:  # no complete message (the child died: a signal, out of memory)
+                pass
+        return "ok", self._fn()
+
     def cancel(self) -> None:
-        """Stop a child still running (no result is wanted); nothing when done or inline."""
+        """Stop a child still running, or an inline function not yet run (no result is
+        wanted); nothing when done."""
         if self._done:
             return
         self._done = True
-        assert self.pid is not None
+        self._error = RuntimeError("the stage was cancelled")
+        if self.pid is None:
+            return
         with contextlib.suppress(ProcessLookupError):  # it ended by itself just now
             os.kill(self.pid, signal.SIGKILL)
         self._close()
@@ -210,19 +228,33 @@ def single_blas_thread() -> Callable[[], None]:
 
 
 def start(fn: Callable[[], T]) -> Pending[T]:
-    """Run ``fn()`` in a forked child where :func:`fork_allowed`, else now, inline.
+    """``fn()`` in a forked child where :func:`fork_allowed`, else inline at
+    :meth:`Pending.result`.
 
     ``fn`` must be a pure function of data this process already holds: what it changes in the
     child's memory is lost, and only its return value (pickled) comes back. It must not print.
     """
     if not fork_allowed():
-        return Pending(fn, value=fn())
+        return Pending(fn)
     for stream in (sys.stdout, sys.stderr):  # the child must not write the parent's buffer again
         with contextlib.suppress(AttributeError, OSError, ValueError):
             stream.flush()
     restore = single_blas_thread()  # in both processes while they share the cores
-    read_fd, write_fd = os.pipe()
-    pid = os.fork()
+    fds: tuple[int, ...] = ()
+    try:
+        fds = os.pipe()
+        with warnings.catch_warnings():
+            # Python >= 3.12 warns at every fork of a process with OS threads; OpenBLAS's
+            # (idle, and reset in the child by its own fork handler) are the only ones here,
+            # since fork_allowed() saw no other Python thread
+            warnings.simplefilter("ignore", DeprecationWarning)
+            pid = os.fork()
+    except OSError:  # no pipe or no process left: the stage runs here instead
+        for fd in fds:
+            os.close(fd)
+        restore()
+        return Pending(fn)
+    read_fd, write_fd = fds
     if pid == 0:  # the child: run, send, end; never return into the caller's code
         try:
             os.close(read_fd)
@@ -239,7 +271,8 @@ def _child(fn: Callable[[], object], write_fd: int) -> None:
     """In the child: ``fn()``'s value or exception, pickled, into ``write_fd``."""
     try:
         message = ("ok", fn())
-    except BaseException as exc:  # every error goes back to the parent
+    except BaseException as exc:  # every error goes back to the parent, with where it arose
+        exc.add_note("in the forked stage:\n" + "".join(traceback.format_exception(exc)))
         message = ("error", exc)
     try:
         data = pickle.dumps(message, protocol=pickle.HIGHEST_PROTOCOL)
