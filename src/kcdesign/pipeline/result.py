@@ -130,9 +130,15 @@ class DesignResult:
         Seating (LCF), microslip, stresses with friction and adhesion of the contacts (§6).
     warnings : tuple of str
     stage_seconds : dict of str -> float
+        Wall seconds of each stage, in the method's order (a stage run beside guideline one,
+        :mod:`kcdesign.pipeline.concurrent`, timed in its own process).
     accuracy : AccuracyStudy or None
         Exact constraint, tolerances, temperature, stiffness, modes, repeatability and the least
         sensitive layout (SPEC S16–S19); None only for results built without that stage.
+    run_seconds : float
+        Wall seconds of :func:`~kcdesign.pipeline.run.run_design` from its first stage to its
+        last: less than the stages' sum where stages ran side by side (0 for a result built
+        otherwise; the report's footer then gives the sum).
     """
 
     spec: DesignSpec
@@ -150,6 +156,7 @@ class DesignResult:
     warnings: tuple[str, ...] = ()
     stage_seconds: dict[str, float] = field(default_factory=dict)
     accuracy: AccuracyStudy | None = None
+    run_seconds: float = 0.0
 
     @property
     def indenter(self) -> IndenterSizing:

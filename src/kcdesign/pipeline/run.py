@@ -295,10 +295,17 @@ def run_design(
             progress(name, timings[name])
         return out
 
-    def record(name: str, seconds: float) -> None:  # a stage timed in the second process
-        timings[name] = seconds
+    def record(name: str, seconds: float, *, before: str | None = None) -> None:
+        """A stage timed elsewhere (in the second process), listed before stage ``before``."""
+        items = list(timings.items())
+        at = next((i for i, (k, _) in enumerate(items) if k == before), len(items))
+        items.insert(at, (name, seconds))
+        timings.clear()
+        timings.update(items)
         if progress is not None:
             progress(name, seconds)
+
+    t_start = time.perf_counter()
 
     material = options.part_material
     part, candidates, warnings = _geometry(spec, stage, geometry)
@@ -319,7 +326,7 @@ def run_design(
     except BaseException:
         beside.cancel()
         raise
-    record("stability", stab_seconds)
+    record("stability", stab_seconds, before="wear")  # the method's order
     result = DesignResult(
         spec=spec,
         part=part,
@@ -347,4 +354,9 @@ def run_design(
         )
     )
     record("accuracy", time.perf_counter() - t0 + least_seconds)
-    return dataclasses.replace(result, accuracy=accuracy, stage_seconds=timings)
+    return dataclasses.replace(
+        result,
+        accuracy=accuracy,
+        stage_seconds=timings,
+        run_seconds=time.perf_counter() - t_start,
+    )

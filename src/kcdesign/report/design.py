@@ -255,6 +255,13 @@ def assumptions_section(result) -> Section:
         ["stage", "seconds"], [(k, f"{v:.2f}") for k, v in result.stage_seconds.items()]
     )
     body += f"<h3>Run time per stage</h3>{times}"
+    total = sum(result.stage_seconds.values())
+    if 0 < result.run_seconds < total:
+        body += (
+            "<p>Stability and the accuracy stage's search for the least sensitive layout ran in "
+            "a second process beside guideline one, wear and seating: the run took "
+            f"{result.run_seconds:.2f} s, the stages {total:.2f} s together.</p>"
+        )
     return Section(id="assumptions", title="Assumptions and warnings", body_html=body)
 
 
@@ -366,7 +373,7 @@ def _report_pieces(result) -> tuple[str, list[Section], str]:
         if section is not None:
             sections.append(section)
     sections.append(assumptions_section(result))
-    seconds = sum(result.stage_seconds.values())
+    seconds = result.run_seconds or sum(result.stage_seconds.values())
     spec = result.spec
     footer = (
         f"kcdesign {__version__} · Python {platform.python_version()} · "
