@@ -45,3 +45,29 @@ def test_report_has_the_accuracy_section(wafer_die_outdir):
     assert "least sensitive" in page
     for name in ("accuracy-thermal-centre", "accuracy-sensitivity-ellipse", "accuracy-modes"):
         assert f'id="fig-{name}"' in page  # embedded in the page; PNG files only with --figures png
+
+
+def test_least_sensitive_found_beside_guideline_one_is_the_stages_own(wafer_die_result):
+    """The design run finds the least sensitive layout before guideline one (pipeline
+    ``_beside``, where a child may run it) and hands it to the accuracy stage; the stage finding
+    it itself, after guideline one, gives the same study to the bit."""
+    from kcdesign.pipeline.run import _in_spec_words
+    from kcdesign.pipeline.stages import accuracy_stage
+
+    r = wafer_die_result
+    own = _in_spec_words(
+        accuracy_stage(
+            r.spec,
+            r.part,
+            r.candidates,
+            r.contacts,
+            r.contact_list,
+            r.guideline_one,
+            r.total_mass_kg,
+        )
+    )
+    assert own.to_dict() == r.accuracy.to_dict()  # the least sensitive layout included
+    best, given = own.least_sensitive.best, r.accuracy.least_sensitive.best
+    assert best is not None
+    assert best.indices == given.indices
+    assert best.rotation_per_size_error == given.rotation_per_size_error
