@@ -39,6 +39,10 @@ the list is :data:`UNUSED` and :data:`UNUSED_WHILE`, set by :func:`defer_unused`
 
 Together ≈ 0.3 CPU-s of a 3.3 CPU-s wafer-die run (docs/benchmarks.md).
 
+One consequence: a package's ``try: import name`` no longer catches a *broken* install of a
+:func:`lazy` module at its import (trimesh's guards of fcl and PIL do that); the error is raised
+where the module is first used instead, naming the module.
+
 A Python program that imports kcdesign is not affected: nothing is deferred unless the CLI owns
 the process, and :func:`load` lifts only a mark that :func:`defer` set (a program's own
 ``sys.modules["cascadio"] = None`` still blocks it).

@@ -40,6 +40,7 @@ try:  # scipy's binding of HiGHS, as linprog(method="highs") uses it
     _COLWISE = _h.MatrixFormat.kColwise
     _ERROR = _h.HighsStatus.kError
     _INF = float(_h.kHighsInf)
+    _h.HighsOptions, _h.HighsLp, _h._Highs  # noqa: B018  # the classes a solve uses: there
 except (ImportError, AttributeError):  # pragma: no cover - depends on the scipy installed
     _h = None
 
