@@ -118,6 +118,27 @@ def test_fork_cases_in_a_fresh_process():
         except ValueError as exc:
             out["note"] = "fails_in_child" in "".join(getattr(exc, "__notes__", []))
 
+        def interrupt(signum, frame):
+            raise KeyboardInterrupt
+        signal.signal(signal.SIGALRM, interrupt)
+        waiting = concurrent.start(sleeps)
+        signal.alarm(1)  # Ctrl-C while the parent waits for the child
+        try:
+            waiting.result()
+        except KeyboardInterrupt:
+            pass
+        try:
+            os.waitpid(waiting.pid, os.WNOHANG)
+            reaped = False
+        except ChildProcessError:
+            reaped = True
+        try:
+            waiting.result()
+            again = "returned"
+        except KeyboardInterrupt:
+            again = "raised"
+        out["interrupted"] = [reaped, [get() for get, _ in libs] == before, again]
+
         real_fork = os.fork
         def no_fork():
             raise OSError(11, "Resource temporarily unavailable")
@@ -144,6 +165,7 @@ def test_fork_cases_in_a_fresh_process():
         "dies_then_raises": ["inline too"] * 2,
         "note": True,  # the child's traceback, as a note of the exception
         "no_fork": [False, True, True, True],  # no process left: inline, no fd or BLAS change
+        "interrupted": [True, True, "raised"],  # the child killed and reaped, BLAS given back
         "threads": 1,
     }
 

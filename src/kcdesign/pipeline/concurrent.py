@@ -87,6 +87,7 @@ class Pending(Generic[T]):
         self._value: T | None = None
         self._error: BaseException | None = None
         self._done = False
+        self._reaped = False
 
     @property
     def forked(self) -> bool:
@@ -100,7 +101,8 @@ class Pending(Generic[T]):
             self._done = True
             try:
                 kind, payload = self._collect()
-            except BaseException as exc:  # the inline run raised: that is the answer
+            except BaseException as exc:  # the inline run raised, or Ctrl-C while waiting
+                self._stop_child()
                 self._error = exc
                 raise
             if kind == "error":
@@ -130,12 +132,15 @@ class Pending(Generic[T]):
             return
         self._done = True
         self._error = RuntimeError("the stage was cancelled")
-        if self.pid is None:
-            return
-        with contextlib.suppress(ProcessLookupError):  # it ended by itself just now
-            os.kill(self.pid, signal.SIGKILL)
-        self._close()
-        self._reap()
+        self._stop_child()
+
+    def _stop_child(self) -> None:
+        """Kill and reap the child if it is not reaped yet; BLAS threads given back."""
+        if self.pid is not None and not self._reaped:
+            with contextlib.suppress(ProcessLookupError):  # it ended by itself just now
+                os.kill(self.pid, signal.SIGKILL)
+            self._close()
+            self._reap()
         self._give_back()
 
     def _give_back(self) -> None:
@@ -158,15 +163,16 @@ class Pending(Generic[T]):
             os.close(self._fd)
             self._fd = None
 
-    def _reap(self) -> int:
+    def _reap(self) -> None:
         assert self.pid is not None
-        while True:
+        while not self._reaped:
             try:
-                return os.waitpid(self.pid, 0)[1]
+                os.waitpid(self.pid, 0)
             except ChildProcessError:  # reaped elsewhere (a SIGCHLD handler)
-                return 0
+                pass
             except InterruptedError:  # pragma: no cover - PEP 475 retries already
                 continue
+            self._reaped = True
 
 
 #: The thread-count functions of the OpenBLAS builds numpy and scipy ship (their symbols carry
