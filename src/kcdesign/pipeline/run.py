@@ -16,6 +16,10 @@ Stages, in the order of the method (each a function of the spec and the results 
    (:func:`kcdesign.wear.study_wear`);
 7. **accuracy** — exact constraint, tolerances, temperature, stiffness, modes, repeatability
    and the least sensitive layout (:func:`kcdesign.pipeline.stages.accuracy_stage`).
+
+Stability and the accuracy stage's least sensitive layout need no springs: where a second
+process may be forked they run in one beside guideline one, wear and seating (:func:`_beside`),
+with the same bits as in this order.
 """
 
 from __future__ import annotations
@@ -137,9 +141,11 @@ def _beside(
     spec: DesignSpec, geometry: tuple[Part, Candidates], contacts: ContactDesign, total: float
 ) -> concurrent.Pending[_Beside]:
     """Stability and the least sensitive layout for these contacts, started in a second
-    process where one may be forked (:mod:`kcdesign.pipeline.concurrent`), else run now.
+    process where one may be forked (:mod:`kcdesign.pipeline.concurrent`), else run here when
+    the caller collects them (after seating).
 
-    Neither needs guideline one (no springs, no release offsets), so they run while it does.
+    Neither needs guideline one (no springs, no release offsets), so a child runs them while it
+    does.
     """
     part, candidates = geometry
 
